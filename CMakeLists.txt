@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(densik VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DENSIK_WERROR "Treat compiler warnings as errors" OFF)
+option(DENSIK_BUILD_TESTS "Build the test suite" ON)
+option(DENSIK_BUILD_BENCHMARKS "Build densik-sim and the micro-benchmarks" ON)
+set(DENSIK_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(DENSIK_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(DENSIK_SANITIZE)
+  add_compile_options(-fsanitize=${DENSIK_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DENSIK_SANITIZE})
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+
+if(DENSIK_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+if(DENSIK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,17 @@
+add_library(densik_core
+  src/se2.cc
+  src/module.cc
+  src/manipulator.cc
+  src/density.cc
+  src/obstacle_map.cc
+  src/map_io.cc
+  src/collision.cc
+  src/sectors.cc
+  src/solver.cc
+)
+add_library(densik::core ALIAS densik_core)
+target_include_directories(densik_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(densik_core PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
+set_target_properties(densik_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

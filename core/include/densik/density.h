@@ -1,0 +1,124 @@
+// Workspace density functions (paper section 2): 3-D histograms over (x, y, theta) counting
+// how many configurations of a chain of modules put its distal end in each cell.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "densik/manipulator.h"
+#include "densik/se2.h"
+
+namespace densik {
+
+/// Discretization of a density function.
+struct DensityGridSpec {
+  double cell_size = 0.1;     ///< Edge of an (x, y) cell, in length units (> 0).
+  int orientation_bins = 60;  ///< Number of orientation bins over [-pi, pi) (>= 1).
+};
+
+/// The density function of one chain of modules, relative to the chain's base frame.
+///
+/// Cell (ix, iy) is centred on (ix * cell_size, iy * cell_size); orientation bin b is centred
+/// on -pi + b * 2pi / orientation_bins. Only the orientation bins that hold mass are stored:
+/// a chain of 18-degree joints reaches every third 6-degree bin only (the "orientation comb"),
+/// and a lookup between two such bins interpolates between the nearest bins that hold mass
+/// instead of reading the empty bin. Immutable after construction; lookups are thread-safe.
+class DensityFunction {
+ public:
+  DensityFunction() = default;
+
+  /// Density at a pose in the chain's base frame: the nearest (x, y) cell, linearly
+  /// interpolated in orientation between the nearest occupied bins. Zero outside the support.
+  double Lookup(const Pose2& pose) const;
+
+  /// Mass stored in one cell; zero outside the stored box or in an empty bin.
+  double CellMass(int ix, int iy, int bin) const;
+  /// Sum of all cells: the number of configurations of the chain (up to rounding).
+  double TotalMass() const;
+
+  const DensityGridSpec& spec() const { return spec_; }
+  /// Stored box: cells min_ix .. min_ix + size_x - 1 (likewise y).
+  int min_ix() const { return min_ix_; }
+  int min_iy() const { return min_iy_; }
+  int size_x() const { return size_x_; }
+  int size_y() const { return size_y_; }
+  /// Orientation bins that hold mass, ascending.
+  const std::vector<int>& occupied_bins() const { return occupied_bins_; }
+  /// Bytes of heap memory held.
+  size_t memory_bytes() const;
+  /// The stored values, plane by plane (one plane per occupied bin), row-major within a plane.
+  const std::vector<float>& values() const { return values_; }
+
+  /// Builds from a full histogram. Internal use and deserialization.
+  /// @param dense values indexed [(bin * size_y + iy) * size_x + ix] over the box given.
+  static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy,
+                                   int size_x, int size_y, const std::vector<double>& dense);
+
+ private:
+  // For orientation bin b: the nearest occupied bin at or below b (circularly) and how far
+  // below it is, and the same at or above b.
+  struct Neighbour {
+    int32_t plane = 0;
+    int32_t distance = 0;
+  };
+
+  DensityGridSpec spec_;
+  double inv_cell_size_ = 10.0;
+  double inv_bin_width_ = 0.0;
+  int min_ix_ = 0;
+  int min_iy_ = 0;
+  int size_x_ = 0;
+  int size_y_ = 0;
+  std::vector<int> occupied_bins_;
+  std::vector<int> plane_of_bin_;  // -1 for an empty bin
+  std::vector<Neighbour> below_;
+  std::vector<Neighbour> above_;
+  std::vector<float> values_;
+};
+
+/// Options of the density build.
+struct DensityBuildOptions {
+  /// Worker threads for the convolution; 0 means one per hardware thread.
+  int threads = 0;
+};
+
+/// The density functions the greedy search needs: for each module i but the last, the density
+/// of the section of modules after it (rho_{i+1,P} of the paper, eq. 10).
+///
+/// Manipulators of identical modules are built by the iterative convolution (eq. 7): the
+/// section of n modules is the section of n - 1 modules convolved with one module. Others are
+/// built by the general sequential convolution (eq. 6), adding module i + 1 at the base of the
+/// section after it. Both push the mass of every cell to where each module state moves it and
+/// split it bilinearly among the nearest cells, which conserves mass exactly up to rounding.
+class SectionDensities {
+ public:
+  SectionDensities() = default;
+
+  /// @throws std::invalid_argument on a bad grid spec.
+  static SectionDensities Build(const Manipulator& manipulator, const DensityGridSpec& spec = {},
+                                const DensityBuildOptions& options = {});
+
+  /// Density of modules i + 1 .. P - 1 (0-based), i in [0, P - 2].
+  const DensityFunction& AfterModule(int i) const { return after_module_[static_cast<size_t>(i)]; }
+  int num_modules() const { return static_cast<int>(after_module_.size()) + 1; }
+  const DensityGridSpec& spec() const { return spec_; }
+  size_t memory_bytes() const;
+
+  /// Assembles from already built densities (deserialization). `after_module[i]` is the density
+  /// of modules i + 1 .. P - 1.
+  static SectionDensities FromParts(const DensityGridSpec& spec,
+                                    std::vector<DensityFunction> after_module);
+
+ private:
+  DensityGridSpec spec_;
+  std::vector<DensityFunction> after_module_;
+};
+
+/// Density of a single chain (all of `modules`, base first), built by sequential convolution.
+/// Exposed for tests and tools; the solver uses SectionDensities.
+DensityFunction BuildChainDensity(const std::vector<Module>& modules,
+                                  const DensityGridSpec& spec = {},
+                                  const DensityBuildOptions& options = {});
+
+}  // namespace densik

@@ -1,0 +1,86 @@
+// Two-dimensional occupancy grids (paper section 4).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace densik {
+
+/// An occupancy grid: `width` x `height` square cells of edge `resolution`; cell (0, 0) has
+/// its lower-left corner at `origin`; cell (ix, iy) covers
+/// [origin.x + ix * resolution, origin.x + (ix + 1) * resolution) and likewise in y.
+/// A cell is occupied when its byte is non-zero. Space outside the grid is free unless
+/// `outside_occupied` is set. Immutable after construction.
+class OccupancyGrid {
+ public:
+  /// An empty grid (no cell; everything free).
+  OccupancyGrid() = default;
+
+  /// @param cells row-major, index = ix + iy * width; 0 = free, anything else occupied.
+  /// @throws std::invalid_argument when the resolution is not positive and finite, the origin
+  ///         not finite, or cells.size() != width * height.
+  OccupancyGrid(Eigen::Vector2d origin, double resolution, int width, int height,
+                std::vector<uint8_t> cells, bool outside_occupied = false);
+
+  const Eigen::Vector2d& origin() const { return origin_; }
+  double resolution() const { return resolution_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  bool outside_occupied() const { return outside_occupied_; }
+  /// Cell bytes normalized to 0 (free) and 1 (occupied), row-major.
+  const std::vector<uint8_t>& cells() const { return cells_; }
+
+  /// Whether cell (ix, iy) is occupied; cells outside the grid follow `outside_occupied`.
+  bool Occupied(int ix, int iy) const {
+    if (ix < 0 || iy < 0 || ix >= width_ || iy >= height_) return outside_occupied_;
+    return cells_[static_cast<size_t>(iy) * static_cast<size_t>(width_) + ix] != 0;
+  }
+  /// Whether the cell containing a world point is occupied.
+  bool OccupiedAt(const Eigen::Vector2d& p) const;
+  /// The (ix, iy) of the cell containing a world point (may lie outside the grid).
+  Eigen::Vector2i CellOf(const Eigen::Vector2d& p) const;
+  /// World position of a cell's centre.
+  Eigen::Vector2d CellCenter(int ix, int iy) const;
+  /// Number of occupied cells.
+  int64_t CountOccupied() const;
+
+ private:
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double resolution_ = 1.0;
+  int width_ = 0;
+  int height_ = 0;
+  bool outside_occupied_ = false;
+  std::vector<uint8_t> cells_;
+};
+
+/// A disc obstacle.
+struct Circle {
+  Eigen::Vector2d center;
+  double radius = 0.0;
+};
+
+/// Rasterizes discs onto a grid: a cell is occupied when its centre lies inside a disc.
+/// @throws std::invalid_argument as the OccupancyGrid constructor.
+OccupancyGrid RasterizeCircles(std::span<const Circle> circles, Eigen::Vector2d origin,
+                               double resolution, int width, int height);
+
+/// Parameters of a random circle field, as in the paper's experiment (DESIGN.md section 3).
+struct CircleFieldSpec {
+  int min_circles = 8;
+  int max_circles = 15;
+  double min_radius = 0.3;
+  double max_radius = 1.0;
+  Eigen::Vector2d min_center{0.0, -1.0};
+  Eigen::Vector2d max_center{18.0, 12.0};
+  /// No disc comes closer than this to the keep-out point (the manipulator base).
+  double keep_out_clearance = 0.2;
+  Eigen::Vector2d keep_out_point = Eigen::Vector2d::Zero();
+};
+
+/// Draws a random circle field; the same seed gives the same field on every platform.
+std::vector<Circle> RandomCircleField(uint64_t seed, const CircleFieldSpec& spec = {});
+
+}  // namespace densik

@@ -1,0 +1,185 @@
+#include "densik/collision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace densik {
+
+namespace {
+
+constexpr double kOnLine = 1e-9;
+
+double SnapToLine(double u) {
+  const double r = std::round(u);
+  return std::abs(u - r) < kOnLine ? r : u;
+}
+
+bool OnLine(double u) { return u == std::floor(u); }
+
+// Calls visit(ix, iy) for every cell with ix in [0, width), iy in [0, height) whose open
+// interior the segment (u0, v0)-(u1, v1), in cell units, enters; stops early and returns true
+// when visit does. Endpoints must lie within [-1, width + 1] x [-1, height + 1] so that the
+// integer conversions below are safe.
+template <typename Visit>
+bool ForEachEnteredCell(double u0, double v0, double u1, double v1, int width, int height,
+                        Visit&& visit) {
+  u0 = SnapToLine(u0);
+  v0 = SnapToLine(v0);
+  u1 = SnapToLine(u1);
+  v1 = SnapToLine(v1);
+  if (u0 > u1) {
+    std::swap(u0, u1);
+    std::swap(v0, v1);
+  }
+  // Rows j whose open interval (j, j + 1) meets the open span (lo, hi), or holds the single
+  // value lo when lo == hi.
+  auto visit_rows = [&](int i, double lo, double hi) {
+    if (lo > hi) std::swap(lo, hi);
+    int j_begin, j_end;  // half-open
+    if (lo == hi) {
+      if (OnLine(lo)) return false;
+      j_begin = static_cast<int>(std::floor(lo));
+      j_end = j_begin + 1;
+    } else {
+      j_begin = static_cast<int>(std::floor(lo));
+      j_end = static_cast<int>(std::ceil(hi));
+    }
+    j_begin = std::max(j_begin, 0);
+    j_end = std::min(j_end, height);
+    for (int j = j_begin; j < j_end; ++j) {
+      if (visit(i, j)) return true;
+    }
+    return false;
+  };
+
+  if (u0 == u1) {
+    if (OnLine(u0)) return false;  // along a vertical grid line: only edges are touched
+    const int i = static_cast<int>(std::floor(u0));
+    if (i < 0 || i >= width) return false;
+    return visit_rows(i, v0, v1);
+  }
+  const double slope = (v1 - v0) / (u1 - u0);
+  const int i_begin = std::max(static_cast<int>(std::floor(u0)), 0);
+  const int i_end = std::min(static_cast<int>(std::ceil(u1)), width);
+  for (int i = i_begin; i < i_end; ++i) {
+    const double ua = std::max(u0, static_cast<double>(i));
+    const double ub = std::min(u1, static_cast<double>(i + 1));
+    if (!(ua < ub)) continue;
+    const double va = ua == u0 ? v0 : SnapToLine(v0 + (ua - u0) * slope);
+    const double vb = ub == u1 ? v1 : SnapToLine(v0 + (ub - u0) * slope);
+    if (visit_rows(i, va, vb)) return true;
+  }
+  return false;
+}
+
+struct GridSegment {
+  double u0, v0, u1, v1;
+  bool inside_box;  // both endpoints within the closed grid rectangle
+};
+
+GridSegment ToGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const double inv = 1.0 / grid.resolution();
+  GridSegment s{SnapToLine((a.x() - grid.origin().x()) * inv),
+                SnapToLine((a.y() - grid.origin().y()) * inv),
+                SnapToLine((b.x() - grid.origin().x()) * inv),
+                SnapToLine((b.y() - grid.origin().y()) * inv), false};
+  auto in = [&](double u, double v) {
+    return u >= 0.0 && v >= 0.0 && u <= grid.width() && v <= grid.height();
+  };
+  s.inside_box = in(s.u0, s.v0) && in(s.u1, s.v1);
+  return s;
+}
+
+// Clips a segment to the closed rectangle [0, w] x [0, h] (Liang-Barsky). Returns false when
+// nothing remains. Cells outside the grid are free here, so the clipped part is all that can
+// enter an occupied cell.
+bool ClipToBox(GridSegment& s, double w, double h) {
+  double t0 = 0.0, t1 = 1.0;
+  const double du = s.u1 - s.u0, dv = s.v1 - s.v0;
+  const double p[4] = {-du, du, -dv, dv};
+  const double q[4] = {s.u0, w - s.u0, s.v0, h - s.v0};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) return false;
+    } else {
+      const double r = q[k] / p[k];
+      if (p[k] < 0.0) {
+        t0 = std::max(t0, r);
+      } else {
+        t1 = std::min(t1, r);
+      }
+    }
+  }
+  if (t0 > t1 || !std::isfinite(t0) || !std::isfinite(t1)) return false;
+  const double u0 = s.u0 + t0 * du, v0 = s.v0 + t0 * dv;
+  const double u1 = s.u0 + t1 * du, v1 = s.v0 + t1 * dv;
+  s = {std::clamp(u0, 0.0, w), std::clamp(v0, 0.0, h), std::clamp(u1, 0.0, w),
+       std::clamp(v1, 0.0, h), true};
+  return true;
+}
+
+template <typename Visit>
+bool VisitGridCells(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    Visit&& visit) {
+  if (!a.allFinite() || !b.allFinite()) return false;
+  GridSegment s = ToGrid(grid, a, b);
+  if (!s.inside_box && !ClipToBox(s, grid.width(), grid.height())) return false;
+  return ForEachEnteredCell(s.u0, s.v0, s.u1, s.v1, grid.width(), grid.height(), visit);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2i> SegmentCells(const OccupancyGrid& grid, const Eigen::Vector2d& a,
+                                          const Eigen::Vector2d& b) {
+  std::vector<Eigen::Vector2i> cells;
+  VisitGridCells(grid, a, b, [&](int ix, int iy) {
+    cells.emplace_back(ix, iy);
+    return false;
+  });
+  return cells;
+}
+
+bool SegmentCollides(const OccupancyGrid& grid, const Eigen::Vector2d& a,
+                     const Eigen::Vector2d& b) {
+  if (grid.outside_occupied() && !ToGrid(grid, a, b).inside_box) {
+    // Part of the segment lies outside the grid rectangle, in occupied space. (A segment
+    // running exactly along the rectangle's boundary is counted as colliding too: the
+    // conservative side.)
+    return true;
+  }
+  return VisitGridCells(grid, a, b, [&](int ix, int iy) { return grid.Occupied(ix, iy); });
+}
+
+bool BodyCollides(const OccupancyGrid& grid, const Pose2& frame,
+                  std::span<const Eigen::Vector2d> body) {
+  if (body.empty()) return false;
+  if (body.size() == 1) {
+    const Eigen::Vector2d p = frame * body[0];
+    return SegmentCollides(grid, p, p);
+  }
+  Eigen::Vector2d previous = frame * body[0];
+  for (size_t k = 1; k < body.size(); ++k) {
+    const Eigen::Vector2d next = frame * body[k];
+    if (SegmentCollides(grid, previous, next)) return true;
+    previous = next;
+  }
+  return false;
+}
+
+int FirstCollidingModule(const OccupancyGrid& grid, const Manipulator& manipulator,
+                         std::span<const int> states) {
+  if (!manipulator.ValidStates(states)) {
+    throw std::invalid_argument("collision check: invalid states");
+  }
+  Pose2 frame = manipulator.base();
+  for (int i = 0; i < manipulator.num_modules(); ++i) {
+    const ModuleState& state =
+        manipulator.module(i).states[static_cast<size_t>(states[static_cast<size_t>(i)])];
+    if (BodyCollides(grid, frame, state.body)) return i;
+    frame = frame * state.transform;
+  }
+  return -1;
+}
+
+}  // namespace densik

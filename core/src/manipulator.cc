@@ -1,0 +1,58 @@
+#include "densik/manipulator.h"
+
+#include <numbers>
+#include <stdexcept>
+#include <utility>
+
+namespace densik {
+
+Manipulator::Manipulator(std::string name, std::vector<Module> modules, Pose2 base)
+    : name_(std::move(name)), modules_(std::move(modules)), base_(base) {
+  if (modules_.empty()) throw std::invalid_argument("manipulator: needs at least one module");
+  for (const Module& m : modules_) {
+    if (m.states.empty()) throw std::invalid_argument("manipulator: a module has no state");
+  }
+  identical_modules_ = true;
+  for (const Module& m : modules_) {
+    if (!m.SameStatesAs(modules_.front())) identical_modules_ = false;
+  }
+}
+
+double Manipulator::Reach() const {
+  double reach = 0.0;
+  for (const Module& m : modules_) reach += m.Reach();
+  return reach;
+}
+
+bool Manipulator::ValidStates(std::span<const int> states) const {
+  if (states.size() != modules_.size()) return false;
+  for (size_t i = 0; i < states.size(); ++i) {
+    if (states[i] < 0 || states[i] >= static_cast<int>(modules_[i].states.size())) return false;
+  }
+  return true;
+}
+
+std::vector<Pose2> Manipulator::ForwardKinematics(std::span<const int> states) const {
+  if (!ValidStates(states)) throw std::invalid_argument("forward kinematics: invalid states");
+  std::vector<Pose2> frames;
+  frames.reserve(states.size());
+  Pose2 frame = base_;
+  for (size_t i = 0; i < states.size(); ++i) {
+    frame = frame * modules_[i].states[static_cast<size_t>(states[i])].transform;
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+Pose2 Manipulator::EndEffector(std::span<const int> states) const {
+  return ForwardKinematics(states).back();
+}
+
+Manipulator MakePaperManipulator(int num_modules) {
+  if (num_modules < 1) throw std::invalid_argument("paper manipulator: needs >= 1 module");
+  const Module module = MakeRevoluteModule(5, 18.0 * std::numbers::pi / 180.0, 1.0);
+  return Manipulator("paper-" + std::to_string(num_modules),
+                     std::vector<Module>(static_cast<size_t>(num_modules), module));
+}
+
+}  // namespace densik

@@ -1,0 +1,118 @@
+#include "densik/obstacle_map.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace densik {
+
+OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int width, int height,
+                             std::vector<uint8_t> cells, bool outside_occupied)
+    : origin_(origin),
+      resolution_(resolution),
+      width_(width),
+      height_(height),
+      outside_occupied_(outside_occupied),
+      cells_(std::move(cells)) {
+  if (!(resolution > 0.0) || !std::isfinite(resolution)) {
+    throw std::invalid_argument("occupancy grid: resolution must be positive and finite");
+  }
+  if (!origin.allFinite()) throw std::invalid_argument("occupancy grid: origin must be finite");
+  if (width < 0 || height < 0) {
+    throw std::invalid_argument("occupancy grid: width and height must not be negative");
+  }
+  if (cells_.size() != static_cast<size_t>(width) * static_cast<size_t>(height)) {
+    throw std::invalid_argument("occupancy grid: cells size must equal width * height");
+  }
+  for (uint8_t& c : cells_) c = c != 0 ? 1 : 0;
+}
+
+Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d u = (p - origin_) / resolution_;
+  return {static_cast<int>(std::floor(u.x())), static_cast<int>(std::floor(u.y()))};
+}
+
+bool OccupancyGrid::OccupiedAt(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d u = (p - origin_) / resolution_;
+  // Points far outside would overflow an int; they are outside the grid either way.
+  if (!(u.x() >= 0.0 && u.y() >= 0.0 && u.x() < width_ && u.y() < height_)) {
+    return outside_occupied_;
+  }
+  return Occupied(static_cast<int>(u.x()), static_cast<int>(u.y()));
+}
+
+Eigen::Vector2d OccupancyGrid::CellCenter(int ix, int iy) const {
+  return origin_ + resolution_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+}
+
+int64_t OccupancyGrid::CountOccupied() const {
+  int64_t n = 0;
+  for (uint8_t c : cells_) n += c;
+  return n;
+}
+
+OccupancyGrid RasterizeCircles(std::span<const Circle> circles, Eigen::Vector2d origin,
+                               double resolution, int width, int height) {
+  if (width < 0 || height < 0) {
+    throw std::invalid_argument("rasterize: width and height must not be negative");
+  }
+  std::vector<uint8_t> cells(static_cast<size_t>(width) * static_cast<size_t>(height), 0);
+  OccupancyGrid frame(origin, resolution, 0, 0, {});  // validates origin and resolution
+  for (int iy = 0; iy < height; ++iy) {
+    for (int ix = 0; ix < width; ++ix) {
+      const Eigen::Vector2d c = origin + resolution * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+      for (const Circle& circle : circles) {
+        if ((c - circle.center).squaredNorm() < circle.radius * circle.radius) {
+          cells[static_cast<size_t>(iy) * width + ix] = 1;
+          break;
+        }
+      }
+    }
+  }
+  return OccupancyGrid(origin, resolution, width, height, std::move(cells));
+}
+
+namespace {
+// SplitMix64: tiny, well-mixed and identical everywhere (std distributions are not).
+class SplitMix64 {
+ public:
+  explicit SplitMix64(uint64_t seed) : state_(seed) {}
+  uint64_t Next() {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  // Uniform in [lo, hi).
+  double Uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(Next() >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  uint64_t state_;
+};
+}  // namespace
+
+std::vector<Circle> RandomCircleField(uint64_t seed, const CircleFieldSpec& spec) {
+  if (spec.min_circles < 0 || spec.max_circles < spec.min_circles) {
+    throw std::invalid_argument("circle field: bad circle count range");
+  }
+  SplitMix64 rng(seed);
+  const int count =
+      spec.min_circles +
+      static_cast<int>(rng.Next() % static_cast<uint64_t>(spec.max_circles - spec.min_circles + 1));
+  std::vector<Circle> circles;
+  // Rejection sampling of the keep-out rule, bounded so a bad spec cannot loop forever.
+  for (int attempts = 0; static_cast<int>(circles.size()) < count && attempts < 100000;
+       ++attempts) {
+    Circle c;
+    c.center = {rng.Uniform(spec.min_center.x(), spec.max_center.x()),
+                rng.Uniform(spec.min_center.y(), spec.max_center.y())};
+    c.radius = rng.Uniform(spec.min_radius, spec.max_radius);
+    if ((c.center - spec.keep_out_point).norm() - c.radius < spec.keep_out_clearance) continue;
+    circles.push_back(c);
+  }
+  return circles;
+}
+
+}  // namespace densik

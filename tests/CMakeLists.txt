@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of densik_core. One executable so that the build links once; ctest lists each
+# test case separately through gtest_discover_tests.
+add_executable(densik_core_tests
+  unit/se2_test.cc
+)
+target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
+target_compile_definitions(densik_core_tests PRIVATE
+  DENSIK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)

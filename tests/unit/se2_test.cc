@@ -1,0 +1,57 @@
+#include "densik/se2.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+namespace densik {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(WrapAngleTest, MapsIntoHalfOpenInterval) {
+  EXPECT_DOUBLE_EQ(WrapAngle(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(WrapAngle(kPi), -kPi);
+  EXPECT_DOUBLE_EQ(WrapAngle(-kPi), -kPi);
+  EXPECT_NEAR(WrapAngle(3 * kPi + 0.25), -kPi + 0.25, 1e-12);
+  EXPECT_NEAR(WrapAngle(-7 * kPi / 2), kPi / 2, 1e-12);
+  for (double a = -50.0; a < 50.0; a += 0.37) {
+    const double w = WrapAngle(a);
+    EXPECT_GE(w, -kPi);
+    EXPECT_LT(w, kPi);
+    EXPECT_NEAR(std::cos(w), std::cos(a), 1e-9);
+    EXPECT_NEAR(std::sin(w), std::sin(a), 1e-9);
+  }
+}
+
+TEST(Pose2Test, CompositionMatchesHomogeneousMatrices) {
+  const Pose2 a(1.0, -2.0, 0.7);
+  const Pose2 b(-0.3, 0.5, -2.9);
+  const Eigen::Matrix3d ab = a.matrix() * b.matrix();
+  const Pose2 c = a * b;
+  EXPECT_TRUE(c.matrix().isApprox(ab, 1e-12));
+  EXPECT_NEAR(c.theta(), WrapAngle(0.7 - 2.9), 1e-12);
+}
+
+TEST(Pose2Test, InverseAndBetween) {
+  const Pose2 a(3.0, 1.0, 2.5);
+  const Pose2 b(-1.0, 4.0, -1.0);
+  EXPECT_TRUE((a * a.inverse()).matrix().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  EXPECT_TRUE(a.Between(b).matrix().isApprox(a.matrix().inverse() * b.matrix(), 1e-12));
+  const Eigen::Vector2d p(0.25, -0.5);
+  const Eigen::Vector3d h = a.matrix() * Eigen::Vector3d(p.x(), p.y(), 1.0);
+  EXPECT_TRUE((a * p).isApprox(h.head<2>(), 1e-12));
+}
+
+TEST(PoseErrorTest, Equation15WithWrappedAngle) {
+  const Pose2 target(1.0, 2.0, kPi - 0.1);
+  const Pose2 reached(1.3, 1.6, -kPi + 0.1);  // 0.2 rad apart across the wrap
+  const double expected = std::sqrt(0.09 + 0.16 + 0.1 * 0.04);
+  EXPECT_NEAR(PoseError(reached, target), expected, 1e-12);
+  EXPECT_NEAR(PoseError(reached, target, 1.0), std::sqrt(0.09 + 0.16 + 0.04), 1e-12);
+}
+
+}  // namespace
+}  // namespace densik
