@@ -4,3 +4,8 @@ find_package(benchmark REQUIRED)
 
 add_executable(densik-sim densik_sim.cc)
 target_link_libraries(densik-sim PRIVATE densik::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(densik-microbench microbench.cc)
+target_link_libraries(densik-microbench PRIVATE densik::core benchmark::benchmark)
+target_compile_definitions(densik-microbench PRIVATE
+  DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")

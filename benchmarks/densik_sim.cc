@@ -1,1 +1,392 @@
-int main() { return 0; }
+// densik-sim: the paper's experiment (DESIGN.md section 3). Solves every (map, target) pair
+// with each search variant, single-threaded, and reports convergence, error, collision-free
+// rate and time per query as the paper's Table 1, plus JSON and an SVG drawing like Fig. 6.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "densik/collision.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/map_io.h"
+#include "densik/obstacle_map.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+
+namespace {
+
+using densik::Avoidance;
+using densik::Pose2;
+
+constexpr double kTolerances[] = {0.1, 0.2, 0.3, 0.5};
+constexpr const char* kToleranceNames[] = {"0.1", "0.2", "0.3", "0.5"};
+constexpr int kReportTolerance = 1;  // 0.2, the default convergence tolerance
+
+// The paper's Table 1 (17 modules, Pentium IV 3 GHz), for comparison.
+struct PaperRow {
+  const char* variant;
+  double convergence_pct;
+  double mean_seconds;
+  double mean_error;
+};
+constexpr PaperRow kPaperTable[] = {
+    {"A", 33.8, 0.0928, 0.182}, {"AB", 32.8, 0.0933, 0.168}, {"ABC", 32.1, 0.0936, 0.167}};
+
+struct Variant {
+  std::string name;
+  Avoidance avoidance;
+  bool uses_obstacles;
+};
+
+std::optional<Variant> ParseVariant(const std::string& name) {
+  if (name == "NONE") return Variant{name, Avoidance::kNone, false};
+  if (name == "A") return Variant{name, Avoidance::kA, true};
+  if (name == "AB") return Variant{name, Avoidance::kAB, true};
+  if (name == "ABC") return Variant{name, Avoidance::kABC, true};
+  return std::nullopt;
+}
+
+struct Workload {
+  std::string name;
+  densik::OccupancyGrid grid;
+  std::vector<Pose2> targets;  // those whose position is not in an occupied cell
+};
+
+struct Outcome {
+  int map = 0;
+  Pose2 target;
+  densik::Solution solution;
+};
+
+struct VariantReport {
+  std::string name;
+  int n = 0;
+  double conv_pct[4] = {0, 0, 0, 0};
+  double err_all = 0.0;
+  double err_conv = 0.0;
+  double free_pct = 0.0;
+  double med_us = 0.0;
+  double p99_us = 0.0;
+  double mean_us = 0.0;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+VariantReport Summarize(const std::string& name, const std::vector<Outcome>& outcomes) {
+  VariantReport r;
+  r.name = name;
+  r.n = static_cast<int>(outcomes.size());
+  if (outcomes.empty()) return r;
+  std::vector<double> times_us;
+  times_us.reserve(outcomes.size());
+  int converged_at_report = 0, free = 0;
+  int converged[4] = {0, 0, 0, 0};
+  double err_sum = 0.0, err_conv_sum = 0.0, time_sum = 0.0;
+  for (const Outcome& o : outcomes) {
+    const densik::Solution& s = o.solution;
+    const double us = std::chrono::duration<double, std::micro>(s.solve_time).count();
+    times_us.push_back(us);
+    time_sum += us;
+    err_sum += s.error;
+    free += s.collision_free;
+    for (int t = 0; t < 4; ++t) converged[t] += s.collision_free && s.error <= kTolerances[t];
+    if (s.collision_free && s.error <= kTolerances[kReportTolerance]) {
+      ++converged_at_report;
+      err_conv_sum += s.error;
+    }
+  }
+  const double n = static_cast<double>(outcomes.size());
+  for (int t = 0; t < 4; ++t) r.conv_pct[t] = 100.0 * converged[t] / n;
+  r.err_all = err_sum / n;
+  r.err_conv = converged_at_report ? err_conv_sum / converged_at_report : 0.0;
+  r.free_pct = 100.0 * free / n;
+  r.med_us = Percentile(times_us, 0.5);
+  r.p99_us = Percentile(times_us, 0.99);
+  r.mean_us = time_sum / n;
+  return r;
+}
+
+// The targets of DESIGN.md section 3: x = 18 i / 19, y = 12 j / 13, theta = -pi + 2 pi k / 30.
+std::vector<Pose2> PaperTargets() {
+  std::vector<Pose2> targets;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 14; ++j)
+      for (int k = 0; k < 30; ++k)
+        targets.emplace_back(18.0 * i / 19.0, 12.0 * j / 13.0,
+                             -std::numbers::pi + 2.0 * std::numbers::pi * k / 30.0);
+  return targets;
+}
+
+int64_t PeakRssBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+std::string SvgDrawing(const Workload& workload, const densik::Manipulator& manipulator,
+                       const std::vector<Outcome>& shown, const std::string& title) {
+  const densik::OccupancyGrid& g = workload.grid;
+  const double x0 = g.origin().x(), y0 = g.origin().y();
+  const double w = g.width() * g.resolution(), h = g.height() * g.resolution();
+  const double scale = 40.0;  // pixels per length unit
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w * scale << "' height='"
+      << h * scale + 30 << "' viewBox='" << x0 << " " << -(y0 + h) - 0.75 << " " << w << " "
+      << h + 0.75 << "'>\n";
+  svg << "<text x='" << x0 + 0.2 << "' y='" << -(y0 + h) - 0.25
+      << "' font-size='0.4' font-family='sans-serif'>" << title << "</text>\n";
+  svg << "<rect x='" << x0 << "' y='" << -(y0 + h) << "' width='" << w << "' height='" << h
+      << "' fill='white' stroke='#888' stroke-width='0.02'/>\n";
+  svg << "<g transform='scale(1,-1)'>\n";
+  // Occupied cells, merged into horizontal runs.
+  for (int iy = 0; iy < g.height(); ++iy) {
+    for (int ix = 0; ix < g.width();) {
+      if (!g.Occupied(ix, iy)) {
+        ++ix;
+        continue;
+      }
+      int end = ix;
+      while (end < g.width() && g.Occupied(end, iy)) ++end;
+      svg << "<rect x='" << x0 + ix * g.resolution() << "' y='" << y0 + iy * g.resolution()
+          << "' width='" << (end - ix) * g.resolution() << "' height='" << g.resolution()
+          << "' fill='#555'/>\n";
+      ix = end;
+    }
+  }
+  const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
+                           "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  int c = 0;
+  for (const Outcome& o : shown) {
+    const char* colour = colours[c++ % 8];
+    svg << "<polyline fill='none' stroke='" << colour << "' stroke-width='0.06' points='"
+        << manipulator.base().x() << "," << manipulator.base().y();
+    for (const Pose2& f : o.solution.frames) svg << " " << f.x() << "," << f.y();
+    svg << "'/>\n";
+    const Pose2& t = o.target;
+    svg << "<circle cx='" << t.x() << "' cy='" << t.y() << "' r='0.12' fill='none' stroke='"
+        << colour << "' stroke-width='0.04'/>\n";
+    svg << "<line x1='" << t.x() << "' y1='" << t.y() << "' x2='" << t.x() + 0.5 * t.cos_theta()
+        << "' y2='" << t.y() + 0.5 * t.sin_theta() << "' stroke='" << colour
+        << "' stroke-width='0.04'/>\n";
+  }
+  svg << "<circle cx='" << manipulator.base().x() << "' cy='" << manipulator.base().y()
+      << "' r='0.15' fill='black'/>\n";
+  svg << "</g>\n</svg>\n";
+  return svg.str();
+}
+
+void PrintTable(const std::vector<VariantReport>& reports, double build_s, size_t density_bytes,
+                const densik::Manipulator& manipulator) {
+  std::printf("densik-sim: %s, %d modules, density build %.3f s, %.1f MiB\n",
+              manipulator.name().c_str(), manipulator.num_modules(), build_s,
+              static_cast<double>(density_bytes) / (1024.0 * 1024.0));
+  std::printf("%-8s %7s %8s %8s %8s %8s %9s %9s %7s %9s %9s %9s\n", "variant", "n", "conv0.1",
+              "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%", "med_us", "p99_us",
+              "mean_us");
+  for (const VariantReport& r : reports) {
+    std::printf("%-8s %7d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %9.4f %9.4f %6.2f%% %9.2f %9.2f %9.2f\n",
+                r.name.c_str(), r.n, r.conv_pct[0], r.conv_pct[1], r.conv_pct[2], r.conv_pct[3],
+                r.err_all, r.err_conv, r.free_pct, r.med_us, r.p99_us, r.mean_us);
+  }
+  std::printf("\npaper Table 1 (Pentium IV 3 GHz): convergence %% / mean time / mean error\n");
+  for (const PaperRow& row : kPaperTable) {
+    const auto it = std::find_if(reports.begin(), reports.end(),
+                                 [&](const VariantReport& r) { return r.name == row.variant; });
+    std::printf("  %-4s paper %5.1f%% %9.1f us %6.3f", row.variant, row.convergence_pct,
+                row.mean_seconds * 1e6, row.mean_error);
+    if (it != reports.end()) {
+      std::printf("   | densik %5.1f%% %9.2f us %6.3f (x%.0f faster)",
+                  it->conv_pct[kReportTolerance], it->mean_us, it->err_all,
+                  row.mean_seconds * 1e6 / std::max(it->mean_us, 1e-9));
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"densik-sim: the paper's experiment (Table 1) on obstacle maps and targets"};
+  std::vector<std::string> map_files;
+  std::string targets_file;
+  int circle_fields = 0;
+  uint64_t seed = 1000;
+  std::string variants_arg = "NONE,A,AB,ABC";
+  std::string json_file, svg_file;
+  int modules = 17;
+  int limit = 0;
+  int build_threads = 0;
+  app.add_option("--maps", map_files, "map_server YAML files (e.g. ../shared/bench/map_*.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--targets", targets_file,
+                 "target CSV (x,y,theta); default: the 20 x 14 x 30 grid of DESIGN.md section 3")
+      ->check(CLI::ExistingFile);
+  app.add_option("--circles", circle_fields,
+                 "generate this many random circle fields (8-15 circles of radius 0.3-1.0 each)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "seed of the first generated field (field i uses seed + i)");
+  app.add_option("--variants", variants_arg, "comma-separated NONE,A,AB,ABC, or 'all'");
+  app.add_option("--modules", modules, "number of identical paper modules")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--limit", limit, "use at most this many targets per map (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--build-threads", build_threads, "threads for the density build (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--json", json_file, "write every figure as JSON to this file");
+  app.add_option("--svg", svg_file, "draw sample configurations over the first map (SVG)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<Variant> variants;
+  {
+    std::string list = variants_arg == "all" ? "NONE,A,AB,ABC" : variants_arg;
+    std::stringstream ss(list);
+    std::string name;
+    while (std::getline(ss, name, ',')) {
+      const auto v = ParseVariant(name);
+      if (!v) {
+        std::cerr << "densik-sim: unknown variant '" << name << "' (NONE, A, AB, ABC or all)\n";
+        return 2;
+      }
+      variants.push_back(*v);
+    }
+  }
+  if (map_files.empty() && circle_fields == 0) {
+    std::cerr << "densik-sim: give --maps FILE.yaml... or --circles N (see --help)\n";
+    return 2;
+  }
+
+  std::vector<Pose2> all_targets;
+  try {
+    all_targets = targets_file.empty() ? PaperTargets() : densik::LoadTargetsCsv(targets_file);
+  } catch (const std::exception& e) {
+    std::cerr << "densik-sim: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::vector<Workload> workloads;
+  try {
+    for (const std::string& file : map_files) {
+      workloads.push_back({file, densik::LoadMapServerMap(file), {}});
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "densik-sim: " << e.what() << "\n";
+    return 1;
+  }
+  for (int i = 0; i < circle_fields; ++i) {
+    const auto circles = densik::RandomCircleField(seed + static_cast<uint64_t>(i));
+    workloads.push_back({"circles seed " + std::to_string(seed + static_cast<uint64_t>(i)),
+                         densik::RasterizeCircles(circles, {-1.0, -6.0}, 0.1, 200, 190),
+                         {}});
+  }
+  for (Workload& w : workloads) {
+    for (const Pose2& t : all_targets) {
+      if (limit > 0 && static_cast<int>(w.targets.size()) >= limit) break;
+      if (!w.grid.OccupiedAt(t.translation())) w.targets.push_back(t);
+    }
+  }
+
+  const densik::Manipulator manipulator = densik::MakePaperManipulator(modules);
+  const auto build_start = std::chrono::steady_clock::now();
+  densik::DensityBuildOptions build_options;
+  build_options.threads = build_threads;
+  const densik::SectionDensities densities =
+      densik::SectionDensities::Build(manipulator, {}, build_options);
+  const double build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
+  const densik::Solver solver(manipulator, densities);
+
+  std::vector<densik::ObstacleField> fields;
+  fields.reserve(workloads.size());
+  for (const Workload& w : workloads) fields.emplace_back(manipulator, w.grid);
+
+  std::vector<VariantReport> reports;
+  std::map<std::string, std::vector<Outcome>> outcomes_by_variant;
+  for (const Variant& variant : variants) {
+    std::vector<Outcome>& outcomes = outcomes_by_variant[variant.name];
+    densik::SolveOptions options;
+    options.avoidance = variant.avoidance;
+    for (size_t m = 0; m < workloads.size(); ++m) {
+      const densik::ObstacleField* field = variant.uses_obstacles ? &fields[m] : nullptr;
+      for (const Pose2& target : workloads[m].targets) {
+        outcomes.push_back({static_cast<int>(m), target, solver.Solve(target, field, options)});
+      }
+    }
+    reports.push_back(Summarize(variant.name, outcomes));
+  }
+
+  PrintTable(reports, build_s, densities.memory_bytes(), manipulator);
+
+  if (!json_file.empty()) {
+    nlohmann::json j;
+    j["manipulator"] = manipulator.name();
+    j["modules"] = manipulator.num_modules();
+    j["maps"] = static_cast<int>(workloads.size());
+    j["build_s"] = build_s;
+    j["density_bytes"] = densities.memory_bytes();
+    j["peak_rss_bytes"] = PeakRssBytes();
+    for (const VariantReport& r : reports) {
+      nlohmann::json v;
+      for (int t = 0; t < 4; ++t) v["conv"][kToleranceNames[t]] = r.conv_pct[t];
+      v["err_all"] = r.err_all;
+      v["err_conv"] = r.err_conv;
+      v["free_pct"] = r.free_pct;
+      v["med_us"] = r.med_us;
+      v["p99_us"] = r.p99_us;
+      v["mean_us"] = r.mean_us;
+      v["n"] = r.n;
+      j["variants"][r.name] = v;
+    }
+    std::ofstream out(json_file);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      std::cerr << "densik-sim: cannot write " << json_file << "\n";
+      return 1;
+    }
+  }
+
+  if (!svg_file.empty() && !workloads.empty()) {
+    // Like the paper's Fig. 6: a few configurations of the most avoidance-aware variant run,
+    // converged ones first, spread over the targets of the first map.
+    const std::string shown_variant = variants.back().name;
+    std::vector<Outcome> shown;
+    const std::vector<Outcome>& outcomes = outcomes_by_variant[shown_variant];
+    std::vector<const Outcome*> first_map;
+    for (const Outcome& o : outcomes) {
+      if (o.map == 0 && o.solution.converged) first_map.push_back(&o);
+    }
+    const size_t wanted = 8;
+    for (size_t k = 0; k < wanted && !first_map.empty(); ++k) {
+      shown.push_back(*first_map[(k * 7919 + 13) % first_map.size()]);
+    }
+    std::ofstream out(svg_file);
+    out << SvgDrawing(workloads[0], manipulator, shown,
+                      "densik " + shown_variant + " on " + workloads[0].name);
+    if (!out) {
+      std::cerr << "densik-sim: cannot write " << svg_file << "\n";
+      return 1;
+    }
+  }
+  return 0;
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <thread>
@@ -238,6 +239,15 @@ DensityFunction Compress(const DenseHistogram& h, const DensityGridSpec& spec) {
 
 }  // namespace
 
+uint16_t EncodeDensity(double value, double scale) {
+  if (!(value > 0.0) || !(scale > 0.0)) return 0;
+  const double relative = std::min(value / scale, 1.0);
+  if (relative < 0x1p-62) return 0;  // below the smallest code
+  uint32_t bits = std::bit_cast<uint32_t>(static_cast<float>(relative));
+  bits += uint32_t{1} << 12;  // round the 13 dropped mantissa bits to nearest
+  return static_cast<uint16_t>((bits >> 13) - (uint32_t{64} << 10));
+}
+
 DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_ix, int min_iy,
                                            int size_x, int size_y,
                                            const std::vector<double>& dense) {
@@ -280,13 +290,14 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
   f.size_x_ = hi_x - lo_x + 1;
   f.size_y_ = hi_y - lo_y + 1;
   const size_t out_plane = static_cast<size_t>(f.size_x_) * static_cast<size_t>(f.size_y_);
-  f.values_.assign(out_plane * f.occupied_bins_.size(), 0.0f);
+  f.scale_ = *std::max_element(dense.begin(), dense.end());
+  f.codes_.assign(out_plane * f.occupied_bins_.size() + 1, 0);
   for (size_t p = 0; p < f.occupied_bins_.size(); ++p) {
     const size_t b = static_cast<size_t>(f.occupied_bins_[p]);
     for (int iy = 0; iy < f.size_y_; ++iy) {
       for (int ix = 0; ix < f.size_x_; ++ix) {
-        f.values_[p * out_plane + static_cast<size_t>(iy) * f.size_x_ + ix] = static_cast<float>(
-            dense[b * plane + static_cast<size_t>(iy + lo_y) * size_x + (ix + lo_x)]);
+        f.codes_[p * out_plane + static_cast<size_t>(iy) * f.size_x_ + ix] = EncodeDensity(
+            dense[b * plane + static_cast<size_t>(iy + lo_y) * size_x + (ix + lo_x)], f.scale_);
       }
     }
   }
@@ -312,23 +323,60 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
   return f;
 }
 
-double DensityFunction::Lookup(const Pose2& pose) const {
-  const int ix = static_cast<int>(std::lround(pose.x() * inv_cell_size_)) - min_ix_;
-  const int iy = static_cast<int>(std::lround(pose.y() * inv_cell_size_)) - min_iy_;
-  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) return 0.0;
+namespace {
+// Nearest integer of a cell coordinate without a libm call; exact halves round up. Inputs
+// beyond +-2^30 cells are far outside any box and map to a value outside it too.
+inline int NearestCell(double u) {
+  constexpr double kOffset = 1073741824.0;  // 2^30: makes the truncation a floor
+  if (!(u > -kOffset && u < kOffset)) return std::numeric_limits<int>::min();
+  return static_cast<int>(static_cast<int64_t>(u + kOffset + 0.5) - static_cast<int64_t>(kOffset));
+}
+}  // namespace
+
+inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) const {
+  const int ix = NearestCell(pose.x() * inv_cell_size_) - min_ix_;
+  const int iy = NearestCell(pose.y() * inv_cell_size_) - min_iy_;
+  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) {
+    const size_t zero = codes_.size() - 1;
+    return {zero, zero, 0.0};
+  }
   const int bins = spec_.orientation_bins;
   const double t = (pose.theta() + std::numbers::pi) * inv_bin_width_;
-  const int bin = std::min(static_cast<int>(t), bins - 1);
+  const int bin = std::clamp(static_cast<int>(t), 0, bins - 1);
   const Neighbour& lo = below_[static_cast<size_t>(bin)];
   const Neighbour& hi = above_[static_cast<size_t>(bin + 1 == bins ? 0 : bin + 1)];
   const size_t plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
   const size_t cell = static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + ix;
-  const double v_lo = values_[static_cast<size_t>(lo.plane) * plane + cell];
-  const double v_hi = values_[static_cast<size_t>(hi.plane) * plane + cell];
   const double pos_lo = bin - lo.distance;
   const double pos_hi = bin + 1 + hi.distance;
-  const double w_hi = (t - pos_lo) / (pos_hi - pos_lo);
-  return v_lo + w_hi * (v_hi - v_lo);
+  return {static_cast<size_t>(lo.plane) * plane + cell,
+          static_cast<size_t>(hi.plane) * plane + cell, (t - pos_lo) / (pos_hi - pos_lo)};
+}
+
+double DensityFunction::Lookup(const Pose2& pose) const {
+  if (codes_.empty()) return 0.0;
+  const Location loc = Locate(pose);
+  const double v_lo = DecodeDensity(codes_[loc.lo], scale_);
+  return v_lo + loc.w_hi * (DecodeDensity(codes_[loc.hi], scale_) - v_lo);
+}
+
+void DensityFunction::Lookup(std::span<const Pose2> poses, std::span<double> out) const {
+  if (poses.size() != out.size()) throw std::invalid_argument("density lookup: size mismatch");
+  if (codes_.empty()) {
+    std::fill(out.begin(), out.end(), 0.0);
+    return;
+  }
+  constexpr size_t kChunk = 16;
+  Location locations[kChunk];
+  for (size_t begin = 0; begin < poses.size(); begin += kChunk) {
+    const size_t n = std::min(kChunk, poses.size() - begin);
+    for (size_t k = 0; k < n; ++k) locations[k] = Locate(poses[begin + k]);
+    for (size_t k = 0; k < n; ++k) {
+      const Location& loc = locations[k];
+      const double v_lo = DecodeDensity(codes_[loc.lo], scale_);
+      out[begin + k] = v_lo + loc.w_hi * (DecodeDensity(codes_[loc.hi], scale_) - v_lo);
+    }
+  }
 }
 
 double DensityFunction::CellMass(int ix, int iy, int bin) const {
@@ -339,17 +387,18 @@ double DensityFunction::CellMass(int ix, int iy, int bin) const {
   const int p = plane_of_bin_[static_cast<size_t>(bin)];
   if (p < 0) return 0.0;
   const size_t plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
-  return values_[static_cast<size_t>(p) * plane + static_cast<size_t>(iy) * size_x_ + ix];
+  return DecodeDensity(
+      codes_[static_cast<size_t>(p) * plane + static_cast<size_t>(iy) * size_x_ + ix], scale_);
 }
 
 double DensityFunction::TotalMass() const {
   double total = 0.0;
-  for (float v : values_) total += v;
+  for (uint16_t c : codes_) total += DecodeDensity(c, scale_);  // the trailing code is 0
   return total;
 }
 
 size_t DensityFunction::memory_bytes() const {
-  return values_.capacity() * sizeof(float) +
+  return codes_.capacity() * sizeof(uint16_t) +
          (occupied_bins_.capacity() + plane_of_bin_.capacity()) * sizeof(int) +
          (below_.capacity() + above_.capacity()) * sizeof(Neighbour);
 }

@@ -189,7 +189,8 @@ GrayImage ParsePgm(std::string_view bytes, const std::string& source) {
                        " bytes, found " + std::to_string(bytes.size() - pos));
     }
     for (size_t i = 0; i < count; ++i) {
-      const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos + i * bytes_per_pixel);
+      const auto* p =
+          reinterpret_cast<const unsigned char*>(bytes.data() + pos + i * bytes_per_pixel);
       image.pixels[i] = bytes_per_pixel == 2 ? static_cast<uint16_t>((p[0] << 8) | p[1]) : p[0];
     }
   } else {

@@ -10,24 +10,16 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }  // namespace
 
-double WrapAngle(double angle) {
-  if (angle >= -kPi && angle < kPi) return angle;
+namespace internal {
+double WrapAngleSlow(double angle) {
+  if (!std::isfinite(angle)) return angle;
   double wrapped = std::fmod(angle + kPi, kTwoPi);
   if (wrapped < 0.0) wrapped += kTwoPi;
   wrapped -= kPi;
   // fmod can round up to exactly pi for inputs just below an odd multiple of pi.
   return wrapped >= kPi ? -kPi : wrapped;
 }
-
-double Pose2::WrapSum(double a, double b) {
-  double sum = a + b;
-  if (sum >= kPi) {
-    sum -= kTwoPi;
-  } else if (sum < -kPi) {
-    sum += kTwoPi;
-  }
-  return WrapAngle(sum);
-}
+}  // namespace internal
 
 Pose2::Pose2(double x, double y, double theta)
     : x_(x), y_(y), theta_(WrapAngle(theta)), cos_(std::cos(theta)), sin_(std::sin(theta)) {}

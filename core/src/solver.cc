@@ -1,10 +1,10 @@
 #include "densik/solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
-
-#include "densik/collision.h"
 
 namespace densik {
 
@@ -27,17 +27,16 @@ struct Candidate {
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
     : manipulator_(manipulator), densities_(densities) {
   if (manipulator.num_modules() > 1 && densities.num_modules() != manipulator.num_modules()) {
-    throw std::invalid_argument("solver: densities built for " +
-                                std::to_string(densities.num_modules()) + " modules, manipulator has " +
-                                std::to_string(manipulator.num_modules()));
+    throw std::invalid_argument(
+        "solver: densities built for " + std::to_string(densities.num_modules()) +
+        " modules, manipulator has " + std::to_string(manipulator.num_modules()));
   }
 }
 
 Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
                        const SolveOptions& options) const {
   const auto start = std::chrono::steady_clock::now();
-  if (!std::isfinite(target.x()) || !std::isfinite(target.y()) ||
-      !std::isfinite(target.theta())) {
+  if (!std::isfinite(target.x()) || !std::isfinite(target.y()) || !std::isfinite(target.theta())) {
     throw std::invalid_argument("solve: target must be finite");
   }
   if (!(options.tolerance >= 0.0)) throw std::invalid_argument("solve: tolerance must be >= 0");
@@ -52,27 +51,41 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   solution.frames.resize(static_cast<size_t>(p));
   Pose2 frame = manipulator_.base();
 
+  // Candidate states are scored in chunks so that their density reads overlap.
+  constexpr int kChunk = 8;
+  Pose2 candidates[kChunk];
+  Pose2 relative[kChunk];
+  double densities[kChunk];
   for (int i = 0; i + 1 < p; ++i) {
     const Module& module = manipulator_.module(i);
     const DensityFunction& rest = densities_.AfterModule(i);
+    const int num_states = static_cast<int>(module.states.size());
     int best_state = 0;
     Candidate best{-1.0, 0.0, 0.0};
     Pose2 best_frame;
-    for (int s = 0; s < static_cast<int>(module.states.size()); ++s) {
-      const Pose2 candidate = frame * module.states[static_cast<size_t>(s)].transform;
-      const double density = rest.Lookup(candidate.Between(target));
-      double strength = 0.0;
-      if (avoidance != Avoidance::kNone) {
-        strength = ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights,
-                                    avoidance);
+    for (int chunk = 0; chunk < num_states; chunk += kChunk) {
+      const int n = std::min(kChunk, num_states - chunk);
+      for (int k = 0; k < n; ++k) {
+        candidates[k] = frame * module.states[static_cast<size_t>(chunk + k)].transform;
+        relative[k] = candidates[k].Between(target);
       }
-      const double dx = target.x() - candidate.x();
-      const double dy = target.y() - candidate.y();
-      const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
-      if (s == 0 || c.BetterThan(best)) {
-        best = c;
-        best_state = s;
-        best_frame = candidate;
+      rest.Lookup(std::span<const Pose2>(relative, static_cast<size_t>(n)),
+                  std::span<double>(densities, static_cast<size_t>(n)));
+      for (int k = 0; k < n; ++k) {
+        const int s = chunk + k;
+        double strength = 0.0;
+        if (avoidance != Avoidance::kNone) {
+          strength = ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights,
+                                      avoidance);
+        }
+        const double dx = target.x() - candidates[k].x();
+        const double dy = target.y() - candidates[k].y();
+        const Candidate c{ObstacleFactor(strength) * densities[k], strength, dx * dx + dy * dy};
+        if (s == 0 || c.BetterThan(best)) {
+          best = c;
+          best_state = s;
+          best_frame = candidates[k];
+        }
       }
     }
     solution.states[static_cast<size_t>(i)] = best_state;
@@ -91,7 +104,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       const ModuleState& state = module.states[static_cast<size_t>(s)];
       const Pose2 candidate = frame * state.transform;
       const double error = PoseError(candidate, target, options.length_scale_squared);
-      const bool free = obstacles == nullptr || !BodyCollides(obstacles->grid(), frame, state.body);
+      const bool free = obstacles == nullptr || !obstacles->BodyCollides(p - 1, s, frame);
       if (s == 0 || (free && !best_free) || (free == best_free && error < best_error)) {
         best_state = s;
         best_free = free;
@@ -108,9 +121,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   if (obstacles != nullptr) {
     Pose2 proximal = manipulator_.base();
     for (int i = 0; i < p; ++i) {
-      const ModuleState& state =
-          manipulator_.module(i).states[static_cast<size_t>(solution.states[static_cast<size_t>(i)])];
-      if (BodyCollides(obstacles->grid(), proximal, state.body)) {
+      if (obstacles->BodyCollides(i, solution.states[static_cast<size_t>(i)], proximal)) {
         solution.first_colliding_module = i;
         break;
       }

@@ -2,8 +2,10 @@
 // how many configurations of a chain of modules put its distal end in each cell.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "densik/manipulator.h"
@@ -31,6 +33,10 @@ class DensityFunction {
   /// Density at a pose in the chain's base frame: the nearest (x, y) cell, linearly
   /// interpolated in orientation between the nearest occupied bins. Zero outside the support.
   double Lookup(const Pose2& pose) const;
+  /// Lookup of several poses at once: out[k] = Lookup(poses[k]). Faster than one by one, since
+  /// the memory reads of all poses are issued before any is used.
+  /// @throws std::invalid_argument when the spans differ in size.
+  void Lookup(std::span<const Pose2> poses, std::span<double> out) const;
 
   /// Mass stored in one cell; zero outside the stored box or in an empty bin.
   double CellMass(int ix, int iy, int bin) const;
@@ -47,13 +53,16 @@ class DensityFunction {
   const std::vector<int>& occupied_bins() const { return occupied_bins_; }
   /// Bytes of heap memory held.
   size_t memory_bytes() const;
-  /// The stored values, plane by plane (one plane per occupied bin), row-major within a plane.
-  const std::vector<float>& values() const { return values_; }
+  /// The stored values, plane by plane (one plane per occupied bin), row-major within a plane,
+  /// as 16-bit codes of value / scale() (see DecodeDensity).
+  const std::vector<uint16_t>& codes() const { return codes_; }
+  /// The largest value stored; codes are relative to it.
+  double scale() const { return scale_; }
 
   /// Builds from a full histogram. Internal use and deserialization.
   /// @param dense values indexed [(bin * size_y + iy) * size_x + ix] over the box given.
-  static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy,
-                                   int size_x, int size_y, const std::vector<double>& dense);
+  static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
+                                   int size_y, const std::vector<double>& dense);
 
  private:
   // For orientation bin b: the nearest occupied bin at or below b (circularly) and how far
@@ -62,6 +71,14 @@ class DensityFunction {
     int32_t plane = 0;
     int32_t distance = 0;
   };
+  // Where a lookup reads: two value offsets and the weight of the second, or no cell.
+  // No member initializers: arrays of these live on the hot path uninitialized.
+  struct Location {
+    size_t lo;
+    size_t hi;
+    double w_hi;  // 0 when outside: then lo and hi point at a zero code
+  };
+  Location Locate(const Pose2& pose) const;
 
   DensityGridSpec spec_;
   double inv_cell_size_ = 10.0;
@@ -74,8 +91,22 @@ class DensityFunction {
   std::vector<int> plane_of_bin_;  // -1 for an empty bin
   std::vector<Neighbour> below_;
   std::vector<Neighbour> above_;
-  std::vector<float> values_;
+  double scale_ = 0.0;
+  // Codes, plus one trailing zero code that lookups outside the box read.
+  std::vector<uint16_t> codes_;
 };
+
+/// Stored values are 16-bit floating-point codes of value / scale: 6 exponent bits (62 octaves
+/// below the scale; smaller values read as zero) and 10 mantissa bits, a relative precision of
+/// 2^-11. Half the memory of float32 keeps the density functions of paper-17 (18 MiB) within
+/// the cache levels that a solve's dependent reads go to. Code 0 is exactly zero.
+uint16_t EncodeDensity(double value, double scale);
+/// Inverse of EncodeDensity (up to its rounding).
+inline double DecodeDensity(uint16_t code, double scale) {
+  const uint32_t bits = (static_cast<uint32_t>(code) << 13) + (uint32_t{64} << 23);
+  const double v = std::bit_cast<float>(bits) * scale;
+  return code != 0 ? v : 0.0;
+}
 
 /// Options of the density build.
 struct DensityBuildOptions {

@@ -21,10 +21,10 @@ class FormatError : public std::runtime_error {
 
 /// The parameters of a map_server YAML file.
 struct MapMetadata {
-  std::string image;            ///< Path of the image, relative to the YAML file's folder.
-  double resolution = 0.0;      ///< Cell edge in metres (length units).
+  std::string image;             ///< Path of the image, relative to the YAML file's folder.
+  double resolution = 0.0;       ///< Cell edge in metres (length units).
   Eigen::Vector2d origin{0, 0};  ///< World position of the lower-left corner of the image.
-  double origin_yaw = 0.0;      ///< Must be 0: rotated maps are not supported.
+  double origin_yaw = 0.0;       ///< Must be 0: rotated maps are not supported.
   bool negate = false;
   double occupied_thresh = 0.65;
   double free_thresh = 0.196;

@@ -5,8 +5,16 @@
 
 namespace densik {
 
+namespace internal {
+double WrapAngleSlow(double angle);
+inline constexpr double kPi = 3.14159265358979323846;
+}  // namespace internal
+
 /// Wraps an angle in radians to the half-open interval [-pi, pi).
-double WrapAngle(double angle);
+inline double WrapAngle(double angle) {
+  if (angle >= -internal::kPi && angle < internal::kPi) return angle;
+  return internal::WrapAngleSlow(angle);
+}
 
 /// A rigid motion of the plane: rotation by `theta` followed by translation (x, y).
 ///
@@ -64,7 +72,15 @@ class Pose2 {
 
  private:
   // Sum of two angles already in [-pi, pi), wrapped back into it without fmod.
-  static double WrapSum(double a, double b);
+  static double WrapSum(double a, double b) {
+    double sum = a + b;
+    if (sum >= internal::kPi) {
+      sum -= 2.0 * internal::kPi;
+    } else if (sum < -internal::kPi) {
+      sum += 2.0 * internal::kPi;
+    }
+    return WrapAngle(sum);
+  }
 
   double x_ = 0.0;
   double y_ = 0.0;

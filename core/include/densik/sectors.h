@@ -34,8 +34,9 @@ struct SectorWeights {
 ///   body length (about ten cells for a unit module on a 0.1 grid).
 /// - B: a cross of cells (centre plus `b_arm` cells each way) at every distal end module i + 1
 ///   can reach from the candidate state: the immediate vicinity of the next module.
-/// - C: a cross of `c_arm` cells each way at every distal end module i + 2 can reach: about two
-///   module lengths ahead.
+/// - C: a cross of `c_arm` cells each way at the distal end of module i + 2 for each state of
+///   module i + 1 with module i + 2 in the same state: points spread over the arc about two
+///   module lengths ahead (sampling all state pairs costs five times more and converged less).
 /// Arms are in world length units and rounded to whole map cells (at least one).
 struct SectorSpec {
   double b_arm = 0.1;
@@ -65,7 +66,7 @@ class ObstacleField {
 
   const OccupancyGrid& grid() const { return grid_; }
   /// Modules of the manipulator the field was prepared for.
-  int num_modules() const { return static_cast<int>(points_.size()); }
+  int num_modules() const { return static_cast<int>(states_.size()); }
   int b_arm_cells() const { return b_arm_cells_; }
   int c_arm_cells() const { return c_arm_cells_; }
 
@@ -73,37 +74,63 @@ class ObstacleField {
   /// frame at `frame` (world). Sectors not selected by `avoidance` are left at zero.
   SectorCounts Count(int module, int state, const Pose2& frame, Avoidance avoidance) const;
 
-  /// The cells the sectors query (for tests and drawing).
+  /// The cells the sectors query, with multiplicity (for tests and drawing).
   SectorCells Cells(int module, int state, const Pose2& frame) const;
 
-  /// Sample points of one state's sectors in the module's proximal frame.
+  /// Exact verdict (collision.h's edge rule) on the body of module `module` in state `state`
+  /// with its proximal frame at `frame`. Bodies far from every occupied cell are cleared by a
+  /// distance map without tracing their cells.
+  bool BodyCollides(int module, int state, const Pose2& frame) const;
+
+  /// Sample points of one state's sectors in the module's proximal frame (length units).
   struct StatePoints {
     std::vector<Eigen::Vector2d> a, b, c;
   };
   const StatePoints& Points(int module, int state) const {
-    return points_[static_cast<size_t>(module)][static_cast<size_t>(state)];
+    return states_[static_cast<size_t>(module)][static_cast<size_t>(state)].points;
   }
 
  private:
-  // Count of occupied cells in the cross of `arm` cells centred on each cell of the grid
-  // padded by `arm` on every side.
-  struct CrossCounts {
-    int arm = 0;
+  // Per cell of the grid padded by `pad` cells on every side: the number of occupied cells in
+  // the cross of `pad` cells each way centred on it (pad 0: the cell itself).
+  struct CountGrid {
+    int pad = 0;
     int padded_width = 0;
     int padded_height = 0;
     uint16_t outside = 0;  // value beyond the padding
     std::vector<uint16_t> counts;
   };
-  CrossCounts MakeCrossCounts(int arm) const;
-  int CrossAt(const CrossCounts& cross, const Eigen::Vector2d& world) const;
-  Eigen::Vector2i Cell(const Eigen::Vector2d& world) const;
+  // Sample points in map-cell units (length / resolution), structure of arrays, with the
+  // bounding circle of the cells they query (centre in the proximal frame, length units).
+  struct ScaledPoints {
+    std::vector<double> x, y;
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    double radius_cells = 0.0;
+  };
+  struct StateData {
+    StatePoints points;
+    std::vector<Eigen::Vector2d> body;
+    ScaledPoints a, b, c;
+    Eigen::Vector2d body_centre = Eigen::Vector2d::Zero();  // bounding-circle centre, local
+    double body_radius_cells = 0.0;
+  };
+
+  CountGrid MakeCountGrid(int pad) const;
+  void MakeClearance();
+  int SumAt(const CountGrid& grid, const ScaledPoints& points, const Pose2& frame) const;
+  // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
+  bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
 
   OccupancyGrid grid_;
   int b_arm_cells_;
   int c_arm_cells_;
-  CrossCounts cross_b_;
-  CrossCounts cross_c_;
-  std::vector<std::vector<StatePoints>> points_;  // [module][state]
+  CountGrid occupied_;
+  CountGrid cross_b_;
+  CountGrid cross_c_;
+  // Chebyshev distance, in cells, from each cell to the nearest occupied cell (or occupied
+  // outside), saturated.
+  std::vector<uint16_t> clearance_;
+  std::vector<std::vector<StateData>> states_;  // [module][state]
 };
 
 /// Obstacle strength k_o of eq. 11 for the sector counts and the variant.

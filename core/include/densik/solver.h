@@ -7,8 +7,8 @@
 
 #include "densik/density.h"
 #include "densik/manipulator.h"
-#include "densik/sectors.h"
 #include "densik/se2.h"
+#include "densik/sectors.h"
 
 namespace densik {
 

@@ -1,0 +1,86 @@
+// Google Benchmark micro-benchmarks: one solve per variant on the paper benchmark, and the
+// density build. Data: the benchmark copy in tests/data/bench (DENSIK_BENCH_DATA_DIR).
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/map_io.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+
+namespace {
+
+struct Fixture {
+  densik::Manipulator manipulator = densik::MakePaperManipulator(17);
+  densik::SectionDensities densities = densik::SectionDensities::Build(manipulator);
+  densik::Solver solver{manipulator, densities};
+  densik::ObstacleField field{
+      manipulator, densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml")};
+  std::vector<densik::Pose2> targets;
+  Fixture() {
+    for (const densik::Pose2& t :
+         densik::LoadTargetsCsv(std::string(DENSIK_BENCH_DATA_DIR) + "/targets.csv")) {
+      if (!field.grid().OccupiedAt(t.translation())) targets.push_back(t);
+    }
+  }
+};
+
+const Fixture& Shared() {
+  static const Fixture fixture;
+  return fixture;
+}
+
+void BM_Solve(benchmark::State& state) {
+  const Fixture& f = Shared();
+  densik::SolveOptions options;
+  options.avoidance = static_cast<densik::Avoidance>(state.range(0));
+  const densik::ObstacleField* field =
+      options.avoidance == densik::Avoidance::kNone ? nullptr : &f.field;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.solver.Solve(f.targets[i], field, options));
+    i = (i + 1) % f.targets.size();
+  }
+  state.SetLabel(options.avoidance == densik::Avoidance::kNone ? "NONE"
+                 : options.avoidance == densik::Avoidance::kA  ? "A"
+                 : options.avoidance == densik::Avoidance::kAB ? "AB"
+                                                               : "ABC");
+}
+BENCHMARK(BM_Solve)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+// The same target again and again: every read hits the cache, the compute floor of a solve.
+void BM_SolveCached(benchmark::State& state) {
+  const Fixture& f = Shared();
+  densik::SolveOptions options;
+  options.avoidance = static_cast<densik::Avoidance>(state.range(0));
+  const densik::ObstacleField* field =
+      options.avoidance == densik::Avoidance::kNone ? nullptr : &f.field;
+  for (auto _ : state) benchmark::DoNotOptimize(f.solver.Solve(f.targets[4000], field, options));
+}
+BENCHMARK(BM_SolveCached)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+void BM_DensityBuild(benchmark::State& state) {
+  const densik::Manipulator manipulator =
+      densik::MakePaperManipulator(static_cast<int>(state.range(0)));
+  densik::DensityBuildOptions options;
+  options.threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(densik::SectionDensities::Build(manipulator, {}, options));
+  }
+}
+BENCHMARK(BM_DensityBuild)->Args({17, 1})->Args({17, 2})->Unit(benchmark::kMillisecond);
+
+void BM_ObstacleFieldPrepare(benchmark::State& state) {
+  const Fixture& f = Shared();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(densik::ObstacleField(f.manipulator, f.field.grid()));
+  }
+}
+BENCHMARK(BM_ObstacleFieldPrepare)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
