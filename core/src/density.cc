@@ -37,29 +37,34 @@ Split SplitCoordinate(double u) {
   return {static_cast<int>(whole), fraction};
 }
 
-// A full histogram over the square box [-half, half]^2 of cells and every orientation bin,
-// in double precision while it is being built.
+// A histogram over the square box [-half, half]^2 of cells and every orientation bin, in
+// double precision while it is being built. Planes are allocated when first written: a chain
+// on the orientation comb fills a third of them, and zeroing the others dominated the build.
 class DenseHistogram {
  public:
   DenseHistogram(int half, int bins)
-      : half_(half),
-        width_(2 * half + 1),
-        bins_(bins),
-        values_(static_cast<size_t>(width_) * width_ * bins, 0.0) {}
+      : half_(half), width_(2 * half + 1), bins_(bins), planes_(static_cast<size_t>(bins)) {}
 
   int half() const { return half_; }
   int width() const { return width_; }
   int bins() const { return bins_; }
   size_t plane_size() const { return static_cast<size_t>(width_) * width_; }
-  double* plane(int bin) { return values_.data() + static_cast<size_t>(bin) * plane_size(); }
-  const double* plane(int bin) const {
-    return values_.data() + static_cast<size_t>(bin) * plane_size();
+  // The plane of a bin, allocated (zeroed) on first use. Distinct bins may be written from
+  // distinct threads.
+  double* plane(int bin) {
+    std::vector<double>& p = planes_[static_cast<size_t>(bin)];
+    if (p.empty()) p.assign(plane_size(), 0.0);
+    return p.data();
   }
-  const std::vector<double>& values() const { return values_; }
+  // The plane of a bin, or nullptr when nothing was written to it.
+  const double* plane(int bin) const {
+    const std::vector<double>& p = planes_[static_cast<size_t>(bin)];
+    return p.empty() ? nullptr : p.data();
+  }
 
   bool PlaneEmpty(int bin) const {
     const double* p = plane(bin);
-    return std::all_of(p, p + plane_size(), [](double v) { return v == 0.0; });
+    return p == nullptr || std::all_of(p, p + plane_size(), [](double v) { return v == 0.0; });
   }
 
   // Adds `mass` at a continuous position given in cells (u, v) and bins (t), split
@@ -93,11 +98,18 @@ class DenseHistogram {
 
   int Wrap(int bin) const { return ((bin % bins_) + bins_) % bins_; }
 
+  // Read-only view of every plane (nullptr for an empty one).
+  std::vector<const double*> PlanePointers() const {
+    std::vector<const double*> out;
+    for (int b = 0; b < bins_; ++b) out.push_back(plane(b));
+    return out;
+  }
+
  private:
   int half_;
   int width_;
   int bins_;
-  std::vector<double> values_;
+  std::vector<std::vector<double>> planes_;
 };
 
 void ValidateSpec(const DensityGridSpec& spec) {
@@ -155,7 +167,7 @@ DenseHistogram AppendModule(const DenseHistogram& in, const Module& module,
   const int margin = out.half() - in.half();
 
   auto build_plane = [&](int out_bin) {
-    double* dst = out.plane(out_bin);
+    double* dst = nullptr;
     for (const ModuleState& state : module.states) {
       const Split turn = SplitCoordinate(state.transform.theta() / bin_width);
       for (int ct = 0; ct < 2; ++ct) {
@@ -171,6 +183,7 @@ DenseHistogram AppendModule(const DenseHistogram& in, const Module& module,
         const Split oy = SplitCoordinate(
             CellCoordinate(s * state.transform.x() + c * state.transform.y(), spec));
         const double* src = in.plane(in_bin);
+        if (dst == nullptr) dst = out.plane(out_bin);
         for (int cy = 0; cy < 2; ++cy) {
           const double wy = cy ? oy.fraction : 1.0 - oy.fraction;
           if (wy == 0.0) continue;
@@ -234,7 +247,8 @@ DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
 }
 
 DensityFunction Compress(const DenseHistogram& h, const DensityGridSpec& spec) {
-  return DensityFunction::FromDense(spec, -h.half(), -h.half(), h.width(), h.width(), h.values());
+  return DensityFunction::FromPlanes(spec, -h.half(), -h.half(), h.width(), h.width(),
+                                     h.PlanePointers());
 }
 
 }  // namespace
@@ -252,11 +266,25 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
                                            int size_x, int size_y,
                                            const std::vector<double>& dense) {
   ValidateSpec(spec);
-  const int bins = spec.orientation_bins;
-  const size_t plane = static_cast<size_t>(size_x) * static_cast<size_t>(size_y);
-  if (size_x < 0 || size_y < 0 || dense.size() != plane * static_cast<size_t>(bins)) {
+  const size_t plane =
+      static_cast<size_t>(std::max(size_x, 0)) * static_cast<size_t>(std::max(size_y, 0));
+  if (size_x < 0 || size_y < 0 ||
+      dense.size() != plane * static_cast<size_t>(spec.orientation_bins)) {
     throw std::invalid_argument("density: dense values do not match the box");
   }
+  std::vector<const double*> planes;
+  for (int b = 0; b < spec.orientation_bins; ++b) planes.push_back(dense.data() + b * plane);
+  return FromPlanes(spec, min_ix, min_iy, size_x, size_y, planes);
+}
+
+DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy,
+                                            int size_x, int size_y,
+                                            const std::vector<const double*>& planes) {
+  const int bins = spec.orientation_bins;
+  auto value = [&](int b, int ix, int iy) {
+    const double* p = planes[static_cast<size_t>(b)];
+    return p == nullptr ? 0.0 : p[static_cast<size_t>(iy) * size_x + ix];
+  };
   DensityFunction f;
   f.spec_ = spec;
   f.inv_cell_size_ = 1.0 / spec.cell_size;
@@ -269,7 +297,7 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
     bool any = false;
     for (int iy = 0; iy < size_y; ++iy) {
       for (int ix = 0; ix < size_x; ++ix) {
-        if (dense[b * plane + static_cast<size_t>(iy) * size_x + ix] != 0.0) {
+        if (value(b, ix, iy) != 0.0) {
           any = true;
           lo_x = std::min(lo_x, ix);
           hi_x = std::max(hi_x, ix);
@@ -290,14 +318,19 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
   f.size_x_ = hi_x - lo_x + 1;
   f.size_y_ = hi_y - lo_y + 1;
   const size_t out_plane = static_cast<size_t>(f.size_x_) * static_cast<size_t>(f.size_y_);
-  f.scale_ = *std::max_element(dense.begin(), dense.end());
+  f.scale_ = 0.0;
+  for (int b : f.occupied_bins_) {
+    for (int iy = 0; iy < size_y; ++iy) {
+      for (int ix = 0; ix < size_x; ++ix) f.scale_ = std::max(f.scale_, value(b, ix, iy));
+    }
+  }
   f.codes_.assign(out_plane * f.occupied_bins_.size() + 1, 0);
   for (size_t p = 0; p < f.occupied_bins_.size(); ++p) {
-    const size_t b = static_cast<size_t>(f.occupied_bins_[p]);
+    const int b = f.occupied_bins_[p];
     for (int iy = 0; iy < f.size_y_; ++iy) {
       for (int ix = 0; ix < f.size_x_; ++ix) {
-        f.codes_[p * out_plane + static_cast<size_t>(iy) * f.size_x_ + ix] = EncodeDensity(
-            dense[b * plane + static_cast<size_t>(iy + lo_y) * size_x + (ix + lo_x)], f.scale_);
+        f.codes_[p * out_plane + static_cast<size_t>(iy) * f.size_x_ + ix] =
+            EncodeDensity(value(b, ix + lo_x, iy + lo_y), f.scale_);
       }
     }
   }

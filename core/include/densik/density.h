@@ -63,6 +63,10 @@ class DensityFunction {
   /// @param dense values indexed [(bin * size_y + iy) * size_x + ix] over the box given.
   static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
                                    int size_y, const std::vector<double>& dense);
+  /// As FromDense, over one pointer per orientation bin to size_x * size_y values (row-major);
+  /// nullptr is an empty plane. Internal use.
+  static DensityFunction FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
+                                    int size_y, const std::vector<const double*>& planes);
 
  private:
   // For orientation bin b: the nearest occupied bin at or below b (circularly) and how far
