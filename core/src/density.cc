@@ -335,23 +335,19 @@ DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min
     }
   }
 
-  f.below_.resize(static_cast<size_t>(bins));
-  f.above_.resize(static_cast<size_t>(bins));
+  f.brackets_.resize(static_cast<size_t>(bins));
+  auto plane_at = [&](int bin) {
+    return f.plane_of_bin_[static_cast<size_t>((bin % bins + bins) % bins)];
+  };
   for (int b = 0; b < bins; ++b) {
-    for (int d = 0; d < bins; ++d) {
-      const int below = ((b - d) % bins + bins) % bins;
-      if (f.plane_of_bin_[static_cast<size_t>(below)] >= 0) {
-        f.below_[static_cast<size_t>(b)] = {f.plane_of_bin_[static_cast<size_t>(below)], d};
-        break;
-      }
-    }
-    for (int d = 0; d < bins; ++d) {
-      const int above = (b + d) % bins;
-      if (f.plane_of_bin_[static_cast<size_t>(above)] >= 0) {
-        f.above_[static_cast<size_t>(b)] = {f.plane_of_bin_[static_cast<size_t>(above)], d};
-        break;
-      }
-    }
+    int below = 0, above = 0;
+    while (plane_at(b - below) < 0) ++below;
+    while (plane_at(b + 1 + above) < 0) ++above;
+    Bracket& bracket = f.brackets_[static_cast<size_t>(b)];
+    bracket.offset_lo = static_cast<size_t>(plane_at(b - below)) * out_plane;
+    bracket.offset_hi = static_cast<size_t>(plane_at(b + 1 + above)) * out_plane;
+    bracket.pos_lo = b - below;
+    bracket.inv_span = 1.0 / (1 + above + below);
   }
   return f;
 }
@@ -373,17 +369,12 @@ inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) cons
     const size_t zero = codes_.size() - 1;
     return {zero, zero, 0.0};
   }
-  const int bins = spec_.orientation_bins;
   const double t = (pose.theta() + std::numbers::pi) * inv_bin_width_;
-  const int bin = std::clamp(static_cast<int>(t), 0, bins - 1);
-  const Neighbour& lo = below_[static_cast<size_t>(bin)];
-  const Neighbour& hi = above_[static_cast<size_t>(bin + 1 == bins ? 0 : bin + 1)];
-  const size_t plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
+  const int bin = std::clamp(static_cast<int>(t), 0, spec_.orientation_bins - 1);
+  const Bracket& bracket = brackets_[static_cast<size_t>(bin)];
   const size_t cell = static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + ix;
-  const double pos_lo = bin - lo.distance;
-  const double pos_hi = bin + 1 + hi.distance;
-  return {static_cast<size_t>(lo.plane) * plane + cell,
-          static_cast<size_t>(hi.plane) * plane + cell, (t - pos_lo) / (pos_hi - pos_lo)};
+  return {bracket.offset_lo + cell, bracket.offset_hi + cell,
+          (t - bracket.pos_lo) * bracket.inv_span};
 }
 
 double DensityFunction::Lookup(const Pose2& pose) const {
@@ -433,7 +424,7 @@ double DensityFunction::TotalMass() const {
 size_t DensityFunction::memory_bytes() const {
   return codes_.capacity() * sizeof(uint16_t) +
          (occupied_bins_.capacity() + plane_of_bin_.capacity()) * sizeof(int) +
-         (below_.capacity() + above_.capacity()) * sizeof(Neighbour);
+         brackets_.capacity() * sizeof(Bracket);
 }
 
 DensityFunction BuildChainDensity(const std::vector<Module>& modules, const DensityGridSpec& spec,

@@ -51,37 +51,27 @@ std::vector<Eigen::Vector2d> SampleBody(const std::vector<Eigen::Vector2d>& body
 ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
                              const SectorSpec& spec)
     : grid_(std::move(grid)),
+      inv_resolution_(1.0 / grid_.resolution()),
       b_arm_cells_(ArmCells(spec.b_arm, grid_.resolution())),
-      c_arm_cells_(ArmCells(spec.c_arm, grid_.resolution())) {
+      c_arm_cells_(ArmCells(spec.c_arm, grid_.resolution())),
+      pad_(std::max(b_arm_cells_, c_arm_cells_)),
+      padded_width_(grid_.width() + 2 * pad_),
+      padded_height_(grid_.height() + 2 * pad_) {
   occupied_ = MakeCountGrid(0);
   cross_b_ = MakeCountGrid(b_arm_cells_);
   cross_c_ = MakeCountGrid(c_arm_cells_);
   MakeClearance();
 
-  const double inv = 1.0 / grid_.resolution();
-  // The bounding circle of the points' queried cells: a cross arm of `arm` cells, plus one
-  // cell of rounding between a point and the cell it falls in.
-  auto scaled = [inv](const std::vector<Eigen::Vector2d>& pts, int arm) {
-    ScaledPoints out;
-    if (pts.empty()) return out;
-    Eigen::Vector2d lo = pts.front(), hi = pts.front();
-    for (const Eigen::Vector2d& p : pts) {
-      out.x.push_back(p.x() * inv);
-      out.y.push_back(p.y() * inv);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    out.centre = 0.5 * (lo + hi);
-    for (const Eigen::Vector2d& p : pts) {
-      out.radius_cells = std::max(out.radius_cells, (p - out.centre).norm() * inv);
-    }
-    out.radius_cells += arm + 1;
-    return out;
-  };
-
   const int p = manipulator.num_modules();
-  states_.resize(static_cast<size_t>(p));
+  modules_.resize(static_cast<size_t>(p));
   for (int i = 0; i < p; ++i) {
+    ModuleData& module = modules_[static_cast<size_t>(i)];
+    auto append = [&](const std::vector<Eigen::Vector2d>& pts) {
+      for (const Eigen::Vector2d& q : pts) {
+        module.x.push_back(q.x() * inv_resolution_);
+        module.y.push_back(q.y() * inv_resolution_);
+      }
+    };
     for (const ModuleState& state : manipulator.module(i).states) {
       StateData data;
       data.body = state.body;
@@ -99,9 +89,6 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
           }
         }
       }
-      data.a = scaled(data.points.a, 0);
-      data.b = scaled(data.points.b, b_arm_cells_);
-      data.c = scaled(data.points.c, c_arm_cells_);
       if (!state.body.empty()) {
         Eigen::Vector2d lo = state.body.front(), hi = state.body.front();
         for (const Eigen::Vector2d& q : state.body) {
@@ -112,29 +99,44 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
         for (const Eigen::Vector2d& q : state.body) {
           data.body_radius_cells = std::max(data.body_radius_cells, (q - data.body_centre).norm());
         }
-        data.body_radius_cells *= inv;
+        data.body_radius_cells *= inv_resolution_;
       }
-      states_[static_cast<size_t>(i)].push_back(std::move(data));
+      module.states.push_back(std::move(data));
+    }
+    // Lay out the points sector by sector (see ModuleData).
+    for (StateData& data : module.states) {
+      data.a_begin = static_cast<uint32_t>(module.x.size());
+      append(data.points.a);
+      data.a_end = static_cast<uint32_t>(module.x.size());
+    }
+    module.a_end = static_cast<uint32_t>(module.x.size());
+    for (StateData& data : module.states) {
+      data.b_begin = static_cast<uint32_t>(module.x.size());
+      append(data.points.b);
+      data.b_end = static_cast<uint32_t>(module.x.size());
+    }
+    module.b_end = static_cast<uint32_t>(module.x.size());
+    for (StateData& data : module.states) {
+      data.c_begin = static_cast<uint32_t>(module.x.size());
+      append(data.points.c);
+      data.c_end = static_cast<uint32_t>(module.x.size());
     }
   }
 }
 
-ObstacleField::CountGrid ObstacleField::MakeCountGrid(int pad) const {
-  CountGrid g;
-  g.pad = pad;
-  g.padded_width = grid_.width() + 2 * pad;
-  g.padded_height = grid_.height() + 2 * pad;
-  g.outside = grid_.outside_occupied() ? static_cast<uint16_t>(4 * pad + 1) : 0;
-  g.counts.resize(static_cast<size_t>(g.padded_width) * static_cast<size_t>(g.padded_height));
-  for (int py = 0; py < g.padded_height; ++py) {
-    for (int px = 0; px < g.padded_width; ++px) {
-      const int ix = px - pad, iy = py - pad;
+ObstacleField::CountGrid ObstacleField::MakeCountGrid(int arm) const {
+  const int stride = padded_width_ + 2;
+  const uint16_t beyond = grid_.outside_occupied() ? static_cast<uint16_t>(4 * arm + 1) : 0;
+  CountGrid g(static_cast<size_t>(stride) * static_cast<size_t>(padded_height_ + 2), beyond);
+  for (int py = 0; py < padded_height_; ++py) {
+    for (int px = 0; px < padded_width_; ++px) {
+      const int ix = px - pad_, iy = py - pad_;
       int count = grid_.Occupied(ix, iy) ? 1 : 0;
-      for (int d = 1; d <= pad; ++d) {
+      for (int d = 1; d <= arm; ++d) {
         count += grid_.Occupied(ix - d, iy) + grid_.Occupied(ix + d, iy) +
                  grid_.Occupied(ix, iy - d) + grid_.Occupied(ix, iy + d);
       }
-      g.counts[static_cast<size_t>(py) * g.padded_width + px] = static_cast<uint16_t>(count);
+      g[static_cast<size_t>(py + 1) * stride + (px + 1)] = static_cast<uint16_t>(count);
     }
   }
   return g;
@@ -178,13 +180,14 @@ void ObstacleField::MakeClearance() {
     }
   }
   clearance_.resize(d.size());
-  for (size_t k = 0; k < d.size(); ++k) clearance_[k] = static_cast<uint16_t>(std::min(d[k], kFar));
+  for (size_t k = 0; k < d.size(); ++k) {
+    clearance_[k] = static_cast<uint16_t>(std::min(d[k], kFar));
+  }
 }
 
 bool ObstacleField::Clear(const Eigen::Vector2d& centre, double radius_cells) const {
-  const double inv = 1.0 / grid_.resolution();
-  const double u = (centre.x() - grid_.origin().x()) * inv;
-  const double v = (centre.y() - grid_.origin().y()) * inv;
+  const double u = (centre.x() - grid_.origin().x()) * inv_resolution_;
+  const double v = (centre.y() - grid_.origin().y()) * inv_resolution_;
   if (!(u >= 0.0 && v >= 0.0 && u < grid_.width() && v < grid_.height())) return false;
   // A point within radius r (Euclidean, hence Chebyshev) of a point of cell c is in a cell at
   // Chebyshev distance at most r + 1 from c; an occupied cell farther than that is out of reach.
@@ -193,41 +196,73 @@ bool ObstacleField::Clear(const Eigen::Vector2d& centre, double radius_cells) co
   return d > radius_cells + 1.0;
 }
 
-int ObstacleField::SumAt(const CountGrid& g, const ScaledPoints& points, const Pose2& frame) const {
-  if (points.x.empty() || Clear(frame * points.centre, points.radius_cells)) return 0;
-  const double inv = 1.0 / grid_.resolution();
-  const double fu = (frame.x() - grid_.origin().x()) * inv + g.pad;
-  const double fv = (frame.y() - grid_.origin().y()) * inv + g.pad;
-  const double c = frame.cos_theta(), s = frame.sin_theta();
-  const double width = g.padded_width, height = g.padded_height;
-  const size_t n = points.x.size();
-  const double* px = points.x.data();
-  const double* py = points.y.data();
-  int sum = 0;
+namespace {
+
+// Cell indices of n points (map-cell units, proximal frame) under the frame (fu, fv, c, s),
+// for a count grid with a one-cell ring around `width` x `height` cells: coordinates are
+// clamped to [-1, width] (the ring) before truncation, so the loop has no branch and far
+// points cannot overflow the conversion. Built twice, for AVX2 and for baseline x86-64, where
+// the compiler and loader support it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void CellIndices(const double* __restrict x, const double* __restrict y, size_t n, double fu,
+                 double fv, double c, double s, double width, double height, int stride,
+                 int32_t* __restrict out) {
   for (size_t k = 0; k < n; ++k) {
-    const double u = fu + c * px[k] - s * py[k];
-    const double v = fv + s * px[k] + c * py[k];
-    if (u >= 0.0 && v >= 0.0 && u < width && v < height) {
-      sum += g.counts[static_cast<size_t>(static_cast<int>(v)) * g.padded_width +
-                      static_cast<size_t>(static_cast<int>(u))];
-    } else {
-      sum += g.outside;
-    }
+    const double u = std::min(std::max(fu + c * x[k] - s * y[k], -1.0), width) + 1.0;
+    const double v = std::min(std::max(fv + s * x[k] + c * y[k], -1.0), height) + 1.0;
+    out[k] = static_cast<int32_t>(v) * stride + static_cast<int32_t>(u);
   }
-  return sum;
+}
+
+}  // namespace
+
+void ObstacleField::CountAll(int module, const Pose2& frame, Avoidance avoidance,
+                             std::span<SectorCounts> out) const {
+  const ModuleData& data = modules_[static_cast<size_t>(module)];
+  if (out.size() != data.states.size()) {
+    throw std::invalid_argument("sector counts: one entry per state expected");
+  }
+  std::fill(out.begin(), out.end(), SectorCounts{});
+  if (avoidance == Avoidance::kNone) return;
+
+  const size_t n = avoidance == Avoidance::kA    ? data.a_end
+                   : avoidance == Avoidance::kAB ? data.b_end
+                                                 : data.x.size();
+  constexpr size_t kOnStack = 256;
+  int32_t stack_index[kOnStack];
+  std::vector<int32_t> heap_index;
+  int32_t* index = stack_index;
+  if (n > kOnStack) {
+    heap_index.resize(n);
+    index = heap_index.data();
+  }
+  CellIndices(data.x.data(), data.y.data(), n,
+              (frame.x() - grid_.origin().x()) * inv_resolution_ + pad_,
+              (frame.y() - grid_.origin().y()) * inv_resolution_ + pad_, frame.cos_theta(),
+              frame.sin_theta(), padded_width_, padded_height_, padded_width_ + 2, index);
+  auto sum = [&](const CountGrid& g, uint32_t from, uint32_t to) {
+    int total = 0;
+    for (uint32_t k = from; k < to; ++k) total += g[static_cast<size_t>(index[k])];
+    return total;
+  };
+  for (size_t st = 0; st < data.states.size(); ++st) {
+    const StateData& state = data.states[st];
+    out[st].a = sum(occupied_, state.a_begin, state.a_end);
+    if (avoidance == Avoidance::kA) continue;
+    out[st].b = sum(cross_b_, state.b_begin, state.b_end);
+    if (avoidance == Avoidance::kAB) continue;
+    out[st].c = sum(cross_c_, state.c_begin, state.c_end);
+  }
 }
 
 SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
                                   Avoidance avoidance) const {
-  SectorCounts counts;
-  if (avoidance == Avoidance::kNone) return counts;
-  const StateData& data = states_[static_cast<size_t>(module)][static_cast<size_t>(state)];
-  counts.a = SumAt(occupied_, data.a, frame);
-  if (avoidance == Avoidance::kA) return counts;
-  counts.b = SumAt(cross_b_, data.b, frame);
-  if (avoidance == Avoidance::kAB) return counts;
-  counts.c = SumAt(cross_c_, data.c, frame);
-  return counts;
+  std::vector<SectorCounts> all(static_cast<size_t>(num_states(module)));
+  CountAll(module, frame, avoidance, all);
+  return all[static_cast<size_t>(state)];
 }
 
 SectorCells ObstacleField::Cells(int module, int state, const Pose2& frame) const {
@@ -249,7 +284,7 @@ SectorCells ObstacleField::Cells(int module, int state, const Pose2& frame) cons
 }
 
 bool ObstacleField::BodyCollides(int module, int state, const Pose2& frame) const {
-  const StateData& data = states_[static_cast<size_t>(module)][static_cast<size_t>(state)];
+  const StateData& data = modules_[static_cast<size_t>(module)].states[static_cast<size_t>(state)];
   // A body point in the interior of an occupied cell lies in that cell, within
   // body_radius_cells of the centre: Clear rules that out.
   if (Clear(frame * data.body_centre, data.body_radius_cells)) return false;

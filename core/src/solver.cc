@@ -56,6 +56,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   Pose2 candidates[kChunk];
   Pose2 relative[kChunk];
   double densities[kChunk];
+  std::vector<SectorCounts> counts;
   for (int i = 0; i + 1 < p; ++i) {
     const Module& module = manipulator_.module(i);
     const DensityFunction& rest = densities_.AfterModule(i);
@@ -63,6 +64,10 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     int best_state = 0;
     Candidate best{-1.0, 0.0, 0.0};
     Pose2 best_frame;
+    if (avoidance != Avoidance::kNone) {
+      counts.resize(static_cast<size_t>(num_states));
+      obstacles->CountAll(i, frame, avoidance, counts);
+    }
     for (int chunk = 0; chunk < num_states; chunk += kChunk) {
       const int n = std::min(kChunk, num_states - chunk);
       for (int k = 0; k < n; ++k) {
@@ -75,8 +80,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
         const int s = chunk + k;
         double strength = 0.0;
         if (avoidance != Avoidance::kNone) {
-          strength = ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights,
-                                      avoidance);
+          strength = ObstacleStrength(counts[static_cast<size_t>(s)], options.weights, avoidance);
         }
         const double dx = target.x() - candidates[k].x();
         const double dy = target.y() - candidates[k].y();

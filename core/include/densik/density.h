@@ -69,11 +69,14 @@ class DensityFunction {
                                     int size_y, const std::vector<const double*>& planes);
 
  private:
-  // For orientation bin b: the nearest occupied bin at or below b (circularly) and how far
-  // below it is, and the same at or above b.
-  struct Neighbour {
-    int32_t plane = 0;
-    int32_t distance = 0;
+  // For a continuous bin coordinate t in [b, b + 1): the offsets of the planes of the nearest
+  // occupied bins at or below b and at or above b + 1 (circularly), and the interpolation
+  // weight of the upper one, w = (t - pos_lo) * inv_span.
+  struct Bracket {
+    size_t offset_lo = 0;
+    size_t offset_hi = 0;
+    double pos_lo = 0.0;
+    double inv_span = 0.0;
   };
   // Where a lookup reads: two value offsets and the weight of the second, or no cell.
   // No member initializers: arrays of these live on the hot path uninitialized.
@@ -93,8 +96,7 @@ class DensityFunction {
   int size_y_ = 0;
   std::vector<int> occupied_bins_;
   std::vector<int> plane_of_bin_;  // -1 for an empty bin
-  std::vector<Neighbour> below_;
-  std::vector<Neighbour> above_;
+  std::vector<Bracket> brackets_;  // per orientation bin
   double scale_ = 0.0;
   // Codes, plus one trailing zero code that lookups outside the box read.
   std::vector<uint16_t> codes_;

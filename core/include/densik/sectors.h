@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -66,13 +67,23 @@ class ObstacleField {
 
   const OccupancyGrid& grid() const { return grid_; }
   /// Modules of the manipulator the field was prepared for.
-  int num_modules() const { return static_cast<int>(states_.size()); }
+  int num_modules() const { return static_cast<int>(modules_.size()); }
+  /// States of module `module`.
+  int num_states(int module) const {
+    return static_cast<int>(modules_[static_cast<size_t>(module)].states.size());
+  }
   int b_arm_cells() const { return b_arm_cells_; }
   int c_arm_cells() const { return c_arm_cells_; }
 
   /// Occupied-cell counts of the sectors of module `module` in state `state`, its proximal
   /// frame at `frame` (world). Sectors not selected by `avoidance` are left at zero.
   SectorCounts Count(int module, int state, const Pose2& frame, Avoidance avoidance) const;
+
+  /// Count for every state of module `module` at once (out[s] for state s), the solver's hot
+  /// path: all sample points go through one transform loop.
+  /// @throws std::invalid_argument when out.size() != num_states(module).
+  void CountAll(int module, const Pose2& frame, Avoidance avoidance,
+                std::span<SectorCounts> out) const;
 
   /// The cells the sectors query, with multiplicity (for tests and drawing).
   SectorCells Cells(int module, int state, const Pose2& frame) const;
@@ -87,50 +98,51 @@ class ObstacleField {
     std::vector<Eigen::Vector2d> a, b, c;
   };
   const StatePoints& Points(int module, int state) const {
-    return states_[static_cast<size_t>(module)][static_cast<size_t>(state)].points;
+    return modules_[static_cast<size_t>(module)].states[static_cast<size_t>(state)].points;
   }
 
  private:
-  // Per cell of the grid padded by `pad` cells on every side: the number of occupied cells in
-  // the cross of `pad` cells each way centred on it (pad 0: the cell itself).
-  struct CountGrid {
-    int pad = 0;
-    int padded_width = 0;
-    int padded_height = 0;
-    uint16_t outside = 0;  // value beyond the padding
-    std::vector<uint16_t> counts;
-  };
-  // Sample points in map-cell units (length / resolution), structure of arrays, with the
-  // bounding circle of the cells they query (centre in the proximal frame, length units).
-  struct ScaledPoints {
-    std::vector<double> x, y;
-    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    double radius_cells = 0.0;
-  };
+  // Per cell of the grid padded by `pad_` cells on every side: the number of occupied cells
+  // in the cross of `arm` cells each way centred on it (arm 0: the cell itself), inside a
+  // further ring of one cell that holds the value of everything beyond the padding. Row
+  // stride padded_width_ + 2.
+  using CountGrid = std::vector<uint16_t>;
   struct StateData {
     StatePoints points;
     std::vector<Eigen::Vector2d> body;
-    ScaledPoints a, b, c;
     Eigen::Vector2d body_centre = Eigen::Vector2d::Zero();  // bounding-circle centre, local
     double body_radius_cells = 0.0;
+    // Ranges of this state's A, B and C points in ModuleData::x / y.
+    uint32_t a_begin = 0, a_end = 0, b_begin = 0, b_end = 0, c_begin = 0, c_end = 0;
+  };
+  struct ModuleData {
+    std::vector<StateData> states;
+    // Every sample point of every state, in map-cell units, structure of arrays: the A points
+    // of all states, then all B points, then all C points, so that a variant transforms only
+    // the prefix it reads.
+    std::vector<double> x, y;
+    uint32_t a_end = 0, b_end = 0;
   };
 
-  CountGrid MakeCountGrid(int pad) const;
+  CountGrid MakeCountGrid(int arm) const;
   void MakeClearance();
-  int SumAt(const CountGrid& grid, const ScaledPoints& points, const Pose2& frame) const;
   // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
   bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
 
   OccupancyGrid grid_;
+  double inv_resolution_;
   int b_arm_cells_;
   int c_arm_cells_;
+  int pad_;
+  int padded_width_;
+  int padded_height_;
   CountGrid occupied_;
   CountGrid cross_b_;
   CountGrid cross_c_;
   // Chebyshev distance, in cells, from each cell to the nearest occupied cell (or occupied
   // outside), saturated.
   std::vector<uint16_t> clearance_;
-  std::vector<std::vector<StateData>> states_;  // [module][state]
+  std::vector<ModuleData> modules_;
 };
 
 /// Obstacle strength k_o of eq. 11 for the sector counts and the variant.
