@@ -159,7 +159,7 @@ std::string SvgDrawing(const Workload& workload, const densik::Manipulator& mani
       << "' font-size='0.4' font-family='sans-serif'>" << title << "</text>\n";
   svg << "<rect x='" << x0 << "' y='" << -(y0 + h) << "' width='" << w << "' height='" << h
       << "' fill='white' stroke='#888' stroke-width='0.02'/>\n";
-  svg << "<g transform='scale(1,-1)'>\n";
+  svg << "<g transform='scale(1,-1)' shape-rendering='crispEdges'>\n";
   // Occupied cells, merged into horizontal runs.
   for (int iy = 0; iy < g.height(); ++iy) {
     for (int ix = 0; ix < g.width();) {

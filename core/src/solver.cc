@@ -97,40 +97,48 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     frame = best_frame;
   }
 
-  // The last module: least error, collision-free states first.
+  // The last module: the least error among states whose body is collision-free, or the least
+  // error when none is. States are tried in order of error so that the (costlier) exact body
+  // test usually runs once or twice.
+  bool last_free = true;
   {
     const Module& module = manipulator_.module(p - 1);
-    int best_state = 0;
-    bool best_free = false;
-    double best_error = std::numeric_limits<double>::infinity();
-    Pose2 best_frame;
-    for (int s = 0; s < static_cast<int>(module.states.size()); ++s) {
-      const ModuleState& state = module.states[static_cast<size_t>(s)];
-      const Pose2 candidate = frame * state.transform;
-      const double error = PoseError(candidate, target, options.length_scale_squared);
-      const bool free = obstacles == nullptr || !obstacles->BodyCollides(p - 1, s, frame);
-      if (s == 0 || (free && !best_free) || (free == best_free && error < best_error)) {
-        best_state = s;
-        best_free = free;
-        best_error = error;
-        best_frame = candidate;
+    const int num_states = static_cast<int>(module.states.size());
+    std::vector<std::pair<double, int>> by_error;
+    by_error.reserve(static_cast<size_t>(num_states));
+    for (int s = 0; s < num_states; ++s) {
+      const Pose2 end = frame * module.states[static_cast<size_t>(s)].transform;
+      by_error.emplace_back(PoseError(end, target, options.length_scale_squared), s);
+    }
+    std::sort(by_error.begin(), by_error.end());  // ties: the lower state index first
+    int chosen = by_error.front().second;
+    if (obstacles != nullptr) {
+      last_free = false;
+      for (const auto& [error, s] : by_error) {
+        if (!obstacles->BodyCollides(p - 1, s, frame)) {
+          chosen = s;
+          last_free = true;
+          break;
+        }
       }
     }
-    solution.states[static_cast<size_t>(p - 1)] = best_state;
-    solution.frames[static_cast<size_t>(p - 1)] = best_frame;
-    solution.error = best_error;
+    solution.states[static_cast<size_t>(p - 1)] = chosen;
+    solution.frames[static_cast<size_t>(p - 1)] =
+        frame * module.states[static_cast<size_t>(chosen)].transform;
+    solution.error = PoseError(solution.frames.back(), target, options.length_scale_squared);
   }
 
   solution.end_effector = solution.frames.back();
   if (obstacles != nullptr) {
     Pose2 proximal = manipulator_.base();
-    for (int i = 0; i < p; ++i) {
+    for (int i = 0; i + 1 < p; ++i) {
       if (obstacles->BodyCollides(i, solution.states[static_cast<size_t>(i)], proximal)) {
         solution.first_colliding_module = i;
         break;
       }
       proximal = solution.frames[static_cast<size_t>(i)];
     }
+    if (solution.first_colliding_module < 0 && !last_free) solution.first_colliding_module = p - 1;
   }
   solution.collision_free = solution.first_colliding_module < 0;
   solution.converged = solution.collision_free && solution.error <= options.tolerance;
