@@ -12,6 +12,7 @@ endif()
 option(DENSIK_WERROR "Treat compiler warnings as errors" OFF)
 option(DENSIK_BUILD_TESTS "Build the test suite" ON)
 option(DENSIK_BUILD_BENCHMARKS "Build densik-sim and the micro-benchmarks" ON)
+option(DENSIK_BUILD_SERVER "Build the gRPC service (proto/, server/): densik-server and its tools" ON)
 set(DENSIK_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -30,6 +31,10 @@ add_subdirectory(core)
 
 if(DENSIK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(DENSIK_BUILD_SERVER)
+  add_subdirectory(proto)
 endif()
 
 if(DENSIK_BUILD_TESTS)
