@@ -5,6 +5,12 @@ include(GoogleTest)
 # test case separately through gtest_discover_tests.
 add_executable(densik_core_tests
   unit/se2_test.cc
+  unit/manipulator_test.cc
+  unit/density_test.cc
+  unit/map_io_test.cc
+  unit/collision_test.cc
+  unit/sectors_test.cc
+  unit/solver_test.cc
 )
 target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE

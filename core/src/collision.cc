@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace densik {
@@ -9,13 +10,27 @@ namespace densik {
 namespace {
 
 constexpr double kOnLine = 1e-9;
+// Beyond this magnitude (in cells) coordinates are far outside any grid; the integer
+// shortcuts below are exact within it.
+constexpr double kSmall = 1073741824.0;  // 2^30
+
+// floor and ceil without a libm call (baseline x86-64 has no rounding instruction).
+inline double Floor(double u) {
+  const double t = static_cast<double>(static_cast<int64_t>(u));
+  return t > u ? t - 1.0 : t;
+}
+inline double Ceil(double u) {
+  const double t = static_cast<double>(static_cast<int64_t>(u));
+  return t < u ? t + 1.0 : t;
+}
 
 double SnapToLine(double u) {
-  const double r = std::round(u);
+  if (!(std::abs(u) < kSmall)) return u;
+  const double r = Floor(u + 0.5);
   return std::abs(u - r) < kOnLine ? r : u;
 }
 
-bool OnLine(double u) { return u == std::floor(u); }
+bool OnLine(double u) { return u == Floor(u); }
 
 // Calls visit(ix, iy) for every cell with ix in [0, width), iy in [0, height) whose open
 // interior the segment (u0, v0)-(u1, v1), in cell units, enters; stops early and returns true
@@ -39,11 +54,11 @@ bool ForEachEnteredCell(double u0, double v0, double u1, double v1, int width, i
     int j_begin, j_end;  // half-open
     if (lo == hi) {
       if (OnLine(lo)) return false;
-      j_begin = static_cast<int>(std::floor(lo));
+      j_begin = static_cast<int>(Floor(lo));
       j_end = j_begin + 1;
     } else {
-      j_begin = static_cast<int>(std::floor(lo));
-      j_end = static_cast<int>(std::ceil(hi));
+      j_begin = static_cast<int>(Floor(lo));
+      j_end = static_cast<int>(Ceil(hi));
     }
     j_begin = std::max(j_begin, 0);
     j_end = std::min(j_end, height);
@@ -55,13 +70,13 @@ bool ForEachEnteredCell(double u0, double v0, double u1, double v1, int width, i
 
   if (u0 == u1) {
     if (OnLine(u0)) return false;  // along a vertical grid line: only edges are touched
-    const int i = static_cast<int>(std::floor(u0));
+    const int i = static_cast<int>(Floor(u0));
     if (i < 0 || i >= width) return false;
     return visit_rows(i, v0, v1);
   }
   const double slope = (v1 - v0) / (u1 - u0);
-  const int i_begin = std::max(static_cast<int>(std::floor(u0)), 0);
-  const int i_end = std::min(static_cast<int>(std::ceil(u1)), width);
+  const int i_begin = std::max(static_cast<int>(Floor(u0)), 0);
+  const int i_end = std::min(static_cast<int>(Ceil(u1)), width);
   for (int i = i_begin; i < i_end; ++i) {
     const double ua = std::max(u0, static_cast<double>(i));
     const double ub = std::min(u1, static_cast<double>(i + 1));
@@ -143,9 +158,9 @@ std::vector<Eigen::Vector2i> SegmentCells(const OccupancyGrid& grid, const Eigen
 bool SegmentCollides(const OccupancyGrid& grid, const Eigen::Vector2d& a,
                      const Eigen::Vector2d& b) {
   if (grid.outside_occupied() && !ToGrid(grid, a, b).inside_box) {
-    // Part of the segment lies outside the grid rectangle, in occupied space. (A segment
-    // running exactly along the rectangle's boundary is counted as colliding too: the
-    // conservative side.)
+    // Part of the segment lies strictly outside the closed grid rectangle, in occupied space.
+    // (A segment running along the rectangle's boundary stays inside the closed rectangle and
+    // only touches the outside cells' edges: it is traced like any other.)
     return true;
   }
   return VisitGridCells(grid, a, b, [&](int ix, int iy) { return grid.Occupied(ix, iy); });

@@ -458,13 +458,15 @@ SectionDensities SectionDensities::Build(const Manipulator& manipulator,
       after[static_cast<size_t>(i)] = Compress(h, spec);
     }
   }
-  return FromParts(spec, std::move(after));
+  return FromParts(spec, ModelFingerprint(manipulator), std::move(after));
 }
 
 SectionDensities SectionDensities::FromParts(const DensityGridSpec& spec,
+                                             uint64_t model_fingerprint,
                                              std::vector<DensityFunction> after_module) {
   SectionDensities d;
   d.spec_ = spec;
+  d.model_fingerprint_ = model_fingerprint;
   d.after_module_ = std::move(after_module);
   return d;
 }

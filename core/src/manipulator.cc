@@ -1,5 +1,6 @@
 #include "densik/manipulator.h"
 
+#include <bit>
 #include <numbers>
 #include <stdexcept>
 #include <utility>
@@ -46,6 +47,34 @@ std::vector<Pose2> Manipulator::ForwardKinematics(std::span<const int> states) c
 
 Pose2 Manipulator::EndEffector(std::span<const int> states) const {
   return ForwardKinematics(states).back();
+}
+
+uint64_t ModelFingerprint(const Manipulator& manipulator) {
+  // FNV-1a over the little-endian bytes of every number: a stable, dependency-free digest
+  // (not a cryptographic one: it guards against mismatched data, not against an adversary).
+  uint64_t hash = 0xcbf29ce484222325ULL;
+  auto mix = [&hash](uint64_t word) {
+    for (int b = 0; b < 8; ++b) {
+      hash ^= (word >> (8 * b)) & 0xffU;
+      hash *= 0x100000001b3ULL;
+    }
+  };
+  auto mix_double = [&mix](double v) { mix(std::bit_cast<uint64_t>(v == 0.0 ? 0.0 : v)); };
+  mix(static_cast<uint64_t>(manipulator.num_modules()));
+  for (const Module& module : manipulator.modules()) {
+    mix(module.states.size());
+    for (const ModuleState& state : module.states) {
+      mix_double(state.transform.x());
+      mix_double(state.transform.y());
+      mix_double(state.transform.theta());
+      mix(state.body.size());
+      for (const Eigen::Vector2d& p : state.body) {
+        mix_double(p.x());
+        mix_double(p.y());
+      }
+    }
+  }
+  return hash;
 }
 
 Manipulator MakePaperManipulator(int num_modules) {

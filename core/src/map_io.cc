@@ -177,17 +177,20 @@ GrayImage ParsePgm(std::string_view bytes, const std::string& source) {
   }
   image.max_value = static_cast<int>(next_int("max value", 1, 65535));
   const size_t count = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
+  // Check that the raster can be there before allocating for it: P5 stores 1 or 2 bytes a
+  // pixel, P2 at least a digit and a separator.
+  const size_t remaining = bytes.size() - std::min(bytes.size(), pos);
+  const size_t bytes_per_pixel = magic == "P5" && image.max_value > 255 ? 2 : 1;
+  const size_t needed = magic == "P5" ? count * bytes_per_pixel + 1 : 2 * count - 1;
+  if (remaining < needed) {
+    Fail(source, "truncated raster: " + std::to_string(count) + " pixels need at least " +
+                     std::to_string(needed) + " bytes, found " + std::to_string(remaining));
+  }
   image.pixels.resize(count);
 
   if (magic == "P5") {
     // Exactly one white-space byte separates the header from the binary raster.
-    if (pos >= bytes.size()) Fail(source, "truncated after the header");
-    ++pos;
-    const size_t bytes_per_pixel = image.max_value > 255 ? 2 : 1;
-    if (bytes.size() - pos < count * bytes_per_pixel) {
-      Fail(source, "truncated raster: expected " + std::to_string(count * bytes_per_pixel) +
-                       " bytes, found " + std::to_string(bytes.size() - pos));
-    }
+    ++pos;  // the single white-space byte; the size check above guarantees it is there
     for (size_t i = 0; i < count; ++i) {
       const auto* p =
           reinterpret_cast<const unsigned char*>(bytes.data() + pos + i * bytes_per_pixel);

@@ -26,10 +26,11 @@ struct Candidate {
 
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
     : manipulator_(manipulator), densities_(densities) {
-  if (manipulator.num_modules() > 1 && densities.num_modules() != manipulator.num_modules()) {
-    throw std::invalid_argument(
-        "solver: densities built for " + std::to_string(densities.num_modules()) +
-        " modules, manipulator has " + std::to_string(manipulator.num_modules()));
+  if (manipulator.num_modules() > 1 &&
+      densities.model_fingerprint() != ModelFingerprint(manipulator)) {
+    throw std::invalid_argument("solver: the densities were built for another manipulator (" +
+                                std::to_string(densities.num_modules()) + " modules) than " +
+                                manipulator.name());
   }
 }
 

@@ -139,16 +139,19 @@ class SectionDensities {
   /// Density of modules i + 1 .. P - 1 (0-based), i in [0, P - 2].
   const DensityFunction& AfterModule(int i) const { return after_module_[static_cast<size_t>(i)]; }
   int num_modules() const { return static_cast<int>(after_module_.size()) + 1; }
+  /// ModelFingerprint of the manipulator the densities were built for.
+  uint64_t model_fingerprint() const { return model_fingerprint_; }
   const DensityGridSpec& spec() const { return spec_; }
   size_t memory_bytes() const;
 
   /// Assembles from already built densities (deserialization). `after_module[i]` is the density
   /// of modules i + 1 .. P - 1.
-  static SectionDensities FromParts(const DensityGridSpec& spec,
+  static SectionDensities FromParts(const DensityGridSpec& spec, uint64_t model_fingerprint,
                                     std::vector<DensityFunction> after_module);
 
  private:
   DensityGridSpec spec_;
+  uint64_t model_fingerprint_ = 0;
   std::vector<DensityFunction> after_module_;
 };
 

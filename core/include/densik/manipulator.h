@@ -1,6 +1,7 @@
 // A serial chain of discretely-actuated modules and its forward kinematics.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -43,6 +44,12 @@ class Manipulator {
   Pose2 base_;
   bool identical_modules_ = false;
 };
+
+/// A 64-bit digest of everything the density functions depend on: every module's state
+/// transforms and bodies, in order. Equal manipulators give equal fingerprints on every
+/// platform; different ones differ with overwhelming probability. The name and base are not
+/// included (densities are relative to the base).
+uint64_t ModelFingerprint(const Manipulator& manipulator);
 
 /// Name of the default manipulator.
 inline constexpr const char* kPaperManipulatorName = "paper-17";
