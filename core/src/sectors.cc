@@ -103,20 +103,12 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
       }
       module.states.push_back(std::move(data));
     }
-    // Lay out the points sector by sector (see ModuleData).
+    // Lay out the points state by state, sector by sector (see ModuleData).
     for (StateData& data : module.states) {
       data.a_begin = static_cast<uint32_t>(module.x.size());
       append(data.points.a);
-      data.a_end = static_cast<uint32_t>(module.x.size());
-    }
-    module.a_end = static_cast<uint32_t>(module.x.size());
-    for (StateData& data : module.states) {
       data.b_begin = static_cast<uint32_t>(module.x.size());
       append(data.points.b);
-      data.b_end = static_cast<uint32_t>(module.x.size());
-    }
-    module.b_end = static_cast<uint32_t>(module.x.size());
-    for (StateData& data : module.states) {
       data.c_begin = static_cast<uint32_t>(module.x.size());
       append(data.points.c);
       data.c_end = static_cast<uint32_t>(module.x.size());
@@ -219,19 +211,17 @@ void CellIndices(const double* __restrict x, const double* __restrict y, size_t 
 
 }  // namespace
 
-void ObstacleField::CountAll(int module, const Pose2& frame, Avoidance avoidance,
-                             std::span<SectorCounts> out) const {
+SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
+                                  Avoidance avoidance) const {
+  SectorCounts counts;
+  if (avoidance == Avoidance::kNone) return counts;
   const ModuleData& data = modules_[static_cast<size_t>(module)];
-  if (out.size() != data.states.size()) {
-    throw std::invalid_argument("sector counts: one entry per state expected");
-  }
-  std::fill(out.begin(), out.end(), SectorCounts{});
-  if (avoidance == Avoidance::kNone) return;
-
-  const size_t n = avoidance == Avoidance::kA    ? data.a_end
-                   : avoidance == Avoidance::kAB ? data.b_end
-                                                 : data.x.size();
-  constexpr size_t kOnStack = 256;
+  const StateData& st = data.states[static_cast<size_t>(state)];
+  const uint32_t end = avoidance == Avoidance::kA    ? st.b_begin
+                       : avoidance == Avoidance::kAB ? st.c_begin
+                                                     : st.c_end;
+  const size_t n = end - st.a_begin;
+  constexpr size_t kOnStack = 128;
   int32_t stack_index[kOnStack];
   std::vector<int32_t> heap_index;
   int32_t* index = stack_index;
@@ -239,30 +229,23 @@ void ObstacleField::CountAll(int module, const Pose2& frame, Avoidance avoidance
     heap_index.resize(n);
     index = heap_index.data();
   }
-  CellIndices(data.x.data(), data.y.data(), n,
+  CellIndices(data.x.data() + st.a_begin, data.y.data() + st.a_begin, n,
               (frame.x() - grid_.origin().x()) * inv_resolution_ + pad_,
               (frame.y() - grid_.origin().y()) * inv_resolution_ + pad_, frame.cos_theta(),
               frame.sin_theta(), padded_width_, padded_height_, padded_width_ + 2, index);
   auto sum = [&](const CountGrid& g, uint32_t from, uint32_t to) {
     int total = 0;
-    for (uint32_t k = from; k < to; ++k) total += g[static_cast<size_t>(index[k])];
+    for (uint32_t k = from - st.a_begin; k < to - st.a_begin; ++k) {
+      total += g[static_cast<size_t>(index[k])];
+    }
     return total;
   };
-  for (size_t st = 0; st < data.states.size(); ++st) {
-    const StateData& state = data.states[st];
-    out[st].a = sum(occupied_, state.a_begin, state.a_end);
-    if (avoidance == Avoidance::kA) continue;
-    out[st].b = sum(cross_b_, state.b_begin, state.b_end);
-    if (avoidance == Avoidance::kAB) continue;
-    out[st].c = sum(cross_c_, state.c_begin, state.c_end);
-  }
-}
-
-SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
-                                  Avoidance avoidance) const {
-  std::vector<SectorCounts> all(static_cast<size_t>(num_states(module)));
-  CountAll(module, frame, avoidance, all);
-  return all[static_cast<size_t>(state)];
+  counts.a = sum(occupied_, st.a_begin, st.b_begin);
+  if (avoidance == Avoidance::kA) return counts;
+  counts.b = sum(cross_b_, st.b_begin, st.c_begin);
+  if (avoidance == Avoidance::kAB) return counts;
+  counts.c = sum(cross_c_, st.c_begin, st.c_end);
+  return counts;
 }
 
 SectorCells ObstacleField::Cells(int module, int state, const Pose2& frame) const {

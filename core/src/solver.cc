@@ -22,6 +22,18 @@ struct Candidate {
   }
 };
 
+// Largest K_o = 1 / k_o that the weights allow (1 when nothing is counted).
+double MaxObstacleFactor(const SectorWeights& w, Avoidance avoidance) {
+  double smallest = std::numeric_limits<double>::infinity();
+  auto consider = [&smallest](double weight) {
+    if (weight > 0.0) smallest = std::min(smallest, weight);
+  };
+  if (avoidance != Avoidance::kNone) consider(w.a);
+  if (avoidance == Avoidance::kAB || avoidance == Avoidance::kABC) consider(w.b);
+  if (avoidance == Avoidance::kABC) consider(w.c);
+  return std::max(1.0, 1.0 / smallest);
+}
+
 }  // namespace
 
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
@@ -41,6 +53,14 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     throw std::invalid_argument("solve: target must be finite");
   }
   if (!(options.tolerance >= 0.0)) throw std::invalid_argument("solve: tolerance must be >= 0");
+  for (const double w : {options.weights.a, options.weights.b, options.weights.c}) {
+    if (!(w >= 0.0) || !std::isfinite(w)) {
+      throw std::invalid_argument("solve: sector weights must be finite and >= 0");
+    }
+  }
+  if (!(options.length_scale_squared >= 0.0) || !std::isfinite(options.length_scale_squared)) {
+    throw std::invalid_argument("solve: length_scale_squared must be finite and >= 0");
+  }
   const int p = manipulator_.num_modules();
   if (obstacles != nullptr && obstacles->num_modules() != p) {
     throw std::invalid_argument("solve: obstacle field was prepared for another manipulator");
@@ -52,50 +72,77 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   solution.frames.resize(static_cast<size_t>(p));
   Pose2 frame = manipulator_.base();
 
-  // Candidate states are scored in chunks so that their density reads overlap.
-  constexpr int kChunk = 8;
-  Pose2 candidates[kChunk];
-  Pose2 relative[kChunk];
-  double densities[kChunk];
-  std::vector<SectorCounts> counts;
+  // Scratch space reused across solves on this thread (no allocation on the hot path).
+  struct Scratch {
+    std::vector<Pose2> candidates, relative;
+    std::vector<double> densities;
+    std::vector<int> order;
+  };
+  thread_local Scratch scratch;
+
+  // No obstacle factor exceeds this: counts are whole numbers, so a positive strength is at
+  // least the smallest positive weight in use.
+  const double max_factor = MaxObstacleFactor(options.weights, avoidance);
+
   for (int i = 0; i + 1 < p; ++i) {
     const Module& module = manipulator_.module(i);
-    const DensityFunction& rest = densities_.AfterModule(i);
-    const int num_states = static_cast<int>(module.states.size());
-    int best_state = 0;
-    Candidate best{-1.0, 0.0, 0.0};
-    Pose2 best_frame;
-    if (avoidance != Avoidance::kNone) {
-      counts.resize(static_cast<size_t>(num_states));
-      obstacles->CountAll(i, frame, avoidance, counts);
+    const size_t num_states = module.states.size();
+    scratch.candidates.resize(num_states);
+    scratch.relative.resize(num_states);
+    scratch.densities.resize(num_states);
+    scratch.order.resize(num_states);
+    for (size_t s = 0; s < num_states; ++s) {
+      scratch.candidates[s] = frame * module.states[s].transform;
+      scratch.relative[s] = scratch.candidates[s].Between(target);
+      scratch.order[s] = static_cast<int>(s);
     }
-    for (int chunk = 0; chunk < num_states; chunk += kChunk) {
-      const int n = std::min(kChunk, num_states - chunk);
-      for (int k = 0; k < n; ++k) {
-        candidates[k] = frame * module.states[static_cast<size_t>(chunk + k)].transform;
-        relative[k] = candidates[k].Between(target);
+    // One batched lookup: the density reads of all candidates overlap.
+    densities_.AfterModule(i).Lookup(scratch.relative, scratch.densities);
+
+    // Candidates in order of density. Since score = K_o * rho <= max_factor * rho, once a
+    // candidate's bound falls below the best score no later one can win, and their sectors
+    // are never counted: the answer is that of scoring every candidate, for less work.
+    // Insertion sort: a handful of states, stable (ties keep the lower index first), no
+    // allocation. Without avoidance every factor is 1 and the first candidate already wins
+    // but for ties, so the order only matters with obstacles.
+    if (avoidance != Avoidance::kNone) {
+      for (size_t k = 1; k < num_states; ++k) {
+        const int s = scratch.order[k];
+        size_t j = k;
+        for (; j > 0 && scratch.densities[static_cast<size_t>(scratch.order[j - 1])] <
+                            scratch.densities[static_cast<size_t>(s)];
+             --j) {
+          scratch.order[j] = scratch.order[j - 1];
+        }
+        scratch.order[j] = s;
       }
-      rest.Lookup(std::span<const Pose2>(relative, static_cast<size_t>(n)),
-                  std::span<double>(densities, static_cast<size_t>(n)));
-      for (int k = 0; k < n; ++k) {
-        const int s = chunk + k;
-        double strength = 0.0;
-        if (avoidance != Avoidance::kNone) {
-          strength = ObstacleStrength(counts[static_cast<size_t>(s)], options.weights, avoidance);
-        }
-        const double dx = target.x() - candidates[k].x();
-        const double dy = target.y() - candidates[k].y();
-        const Candidate c{ObstacleFactor(strength) * densities[k], strength, dx * dx + dy * dy};
-        if (s == 0 || c.BetterThan(best)) {
-          best = c;
-          best_state = s;
-          best_frame = candidates[k];
-        }
+    }
+    int best_state = -1;
+    Candidate best{0.0, 0.0, 0.0};
+    for (const int s : scratch.order) {
+      const double density = scratch.densities[static_cast<size_t>(s)];
+      if (best_state >= 0 && max_factor * density < best.score) {
+        if (avoidance != Avoidance::kNone) break;  // sorted: no later candidate can win
+        continue;
+      }
+      double strength = 0.0;
+      if (avoidance != Avoidance::kNone) {
+        strength =
+            ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights, avoidance);
+      }
+      const Pose2& candidate = scratch.candidates[static_cast<size_t>(s)];
+      const double dx = target.x() - candidate.x();
+      const double dy = target.y() - candidate.y();
+      const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
+      // Equal on every key: the lower state index wins.
+      if (best_state < 0 || c.BetterThan(best) || (!best.BetterThan(c) && s < best_state)) {
+        best = c;
+        best_state = s;
       }
     }
     solution.states[static_cast<size_t>(i)] = best_state;
-    solution.frames[static_cast<size_t>(i)] = best_frame;
-    frame = best_frame;
+    solution.frames[static_cast<size_t>(i)] = scratch.candidates[static_cast<size_t>(best_state)];
+    frame = solution.frames[static_cast<size_t>(i)];
   }
 
   // The last module: the least error among states whose body is collision-free, or the least

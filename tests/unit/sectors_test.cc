@@ -247,28 +247,6 @@ TEST_P(SectorGeometryTest, CountsAreTheOccupiedCellsOfEachSector) {
   EXPECT_GT(nonzero_c, 200);
 }
 
-TEST_P(SectorGeometryTest, CountAllEqualsCountForEveryState) {
-  FrameSampler sample{RandomCircleField(1000), std::mt19937(9)};
-  for (int trial = 0; trial < 2000; ++trial) {
-    const int module = trial % kModules;
-    const Pose2 frame = sample();
-    ASSERT_EQ(field_.num_states(module), 5);
-    for (Avoidance avoidance : {Avoidance::kNone, Avoidance::kA, Avoidance::kAB, Avoidance::kABC}) {
-      std::vector<SectorCounts> all(5, SectorCounts{-1, -1, -1});
-      field_.CountAll(module, frame, avoidance, all);
-      for (int state = 0; state < 5; ++state) {
-        const SectorCounts one = field_.Count(module, state, frame, avoidance);
-        const SectorCounts& batched = all[static_cast<size_t>(state)];
-        ASSERT_EQ(batched.a, one.a) << "trial " << trial << " state " << state;
-        ASSERT_EQ(batched.b, one.b) << "trial " << trial << " state " << state;
-        ASSERT_EQ(batched.c, one.c) << "trial " << trial << " state " << state;
-      }
-    }
-  }
-  std::vector<SectorCounts> wrong(4);
-  EXPECT_THROW(field_.CountAll(0, Pose2(), Avoidance::kABC, wrong), std::invalid_argument);
-}
-
 TEST_P(SectorGeometryTest, BodyVerdictMatchesTheIndependentEdgeRule) {
   FrameSampler sample{RandomCircleField(1000), std::mt19937(8)};
   int colliding = 0;

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cstdint>
-#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -79,12 +78,6 @@ class ObstacleField {
   /// frame at `frame` (world). Sectors not selected by `avoidance` are left at zero.
   SectorCounts Count(int module, int state, const Pose2& frame, Avoidance avoidance) const;
 
-  /// Count for every state of module `module` at once (out[s] for state s), the solver's hot
-  /// path: all sample points go through one transform loop.
-  /// @throws std::invalid_argument when out.size() != num_states(module).
-  void CountAll(int module, const Pose2& frame, Avoidance avoidance,
-                std::span<SectorCounts> out) const;
-
   /// The cells the sectors query, with multiplicity (for tests and drawing).
   SectorCells Cells(int module, int state, const Pose2& frame) const;
 
@@ -113,15 +106,14 @@ class ObstacleField {
     Eigen::Vector2d body_centre = Eigen::Vector2d::Zero();  // bounding-circle centre, local
     double body_radius_cells = 0.0;
     // Ranges of this state's A, B and C points in ModuleData::x / y.
-    uint32_t a_begin = 0, a_end = 0, b_begin = 0, b_end = 0, c_begin = 0, c_end = 0;
+    uint32_t a_begin = 0, b_begin = 0, c_begin = 0, c_end = 0;
   };
   struct ModuleData {
     std::vector<StateData> states;
-    // Every sample point of every state, in map-cell units, structure of arrays: the A points
-    // of all states, then all B points, then all C points, so that a variant transforms only
-    // the prefix it reads.
+    // Every sample point of every state, in map-cell units, structure of arrays: state by
+    // state, each state's A points, then its B points, then its C points, so that a variant
+    // transforms one contiguous run.
     std::vector<double> x, y;
-    uint32_t a_end = 0, b_end = 0;
   };
 
   CountGrid MakeCountGrid(int arm) const;
