@@ -91,13 +91,21 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     scratch.relative.resize(num_states);
     scratch.densities.resize(num_states);
     scratch.order.resize(num_states);
+    // Raw pointers: the compiler cannot prove that stores through the vectors leave their
+    // own bookkeeping alone, and would reload it on every access.
+    Pose2* const candidates = scratch.candidates.data();
+    Pose2* const relative = scratch.relative.data();
+    double* const densities = scratch.densities.data();
+    int* const order = scratch.order.data();
+    const ModuleState* const states = module.states.data();
     for (size_t s = 0; s < num_states; ++s) {
-      scratch.candidates[s] = frame * module.states[s].transform;
-      scratch.relative[s] = scratch.candidates[s].Between(target);
-      scratch.order[s] = static_cast<int>(s);
+      candidates[s] = frame * states[s].transform;
+      relative[s] = candidates[s].Between(target);
+      order[s] = static_cast<int>(s);
     }
     // One batched lookup: the density reads of all candidates overlap.
-    densities_.AfterModule(i).Lookup(scratch.relative, scratch.densities);
+    densities_.AfterModule(i).Lookup(std::span<const Pose2>(relative, num_states),
+                                     std::span<double>(densities, num_states));
 
     // Candidates in order of density. Since score = K_o * rho <= max_factor * rho, once a
     // candidate's bound falls below the best score no later one can win, and their sectors
@@ -107,20 +115,17 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     // but for ties, so the order only matters with obstacles.
     if (avoidance != Avoidance::kNone) {
       for (size_t k = 1; k < num_states; ++k) {
-        const int s = scratch.order[k];
+        const int s = order[k];
         size_t j = k;
-        for (; j > 0 && scratch.densities[static_cast<size_t>(scratch.order[j - 1])] <
-                            scratch.densities[static_cast<size_t>(s)];
-             --j) {
-          scratch.order[j] = scratch.order[j - 1];
-        }
-        scratch.order[j] = s;
+        for (; j > 0 && densities[order[j - 1]] < densities[s]; --j) order[j] = order[j - 1];
+        order[j] = s;
       }
     }
     int best_state = -1;
     Candidate best{0.0, 0.0, 0.0};
-    for (const int s : scratch.order) {
-      const double density = scratch.densities[static_cast<size_t>(s)];
+    for (size_t k = 0; k < num_states; ++k) {
+      const int s = order[k];
+      const double density = densities[s];
       if (best_state >= 0 && max_factor * density < best.score) {
         if (avoidance != Avoidance::kNone) break;  // sorted: no later candidate can win
         continue;
@@ -130,9 +135,8 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
         strength =
             ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights, avoidance);
       }
-      const Pose2& candidate = scratch.candidates[static_cast<size_t>(s)];
-      const double dx = target.x() - candidate.x();
-      const double dy = target.y() - candidate.y();
+      const double dx = target.x() - candidates[s].x();
+      const double dy = target.y() - candidates[s].y();
       const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
       // Equal on every key: the lower state index wins.
       if (best_state < 0 || c.BetterThan(best) || (!best.BetterThan(c) && s < best_state)) {
@@ -141,7 +145,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       }
     }
     solution.states[static_cast<size_t>(i)] = best_state;
-    solution.frames[static_cast<size_t>(i)] = scratch.candidates[static_cast<size_t>(best_state)];
+    solution.frames[static_cast<size_t>(i)] = candidates[best_state];
     frame = solution.frames[static_cast<size_t>(i)];
   }
 
