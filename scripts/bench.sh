@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Reproduces the figures of docs/BENCHMARKS.md: the paper experiment (Table 1), the scaling
+# with the number of modules, and the micro-benchmarks. Results go to build/bench/.
+# Usage: scripts/bench.sh [--quick]   (--quick: one map and 1,000 targets per map)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BUILD_DIR=${BUILD_DIR:-build/release}
+OUT=build/bench
+mkdir -p "$OUT"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_BUILD_TESTS=OFF > /dev/null
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target densik-sim densik-microbench
+
+SIM="$BUILD_DIR/benchmarks/densik-sim"
+MAPS=(tests/data/bench/map_100{0,1,2,3,4}.yaml)
+LIMIT=()
+if [ "${1:-}" = "--quick" ]; then MAPS=(tests/data/bench/map_1000.yaml); LIMIT=(--limit 1000); fi
+
+echo "== Table 1: paper-17 on the shared benchmark"
+"$SIM" --maps "${MAPS[@]}" --targets tests/data/bench/targets.csv "${LIMIT[@]}" \
+  --variants NONE,A,AB,ABC --json "$OUT/table1.json" --svg "$OUT/fig6.svg"
+
+echo "== Scaling with the number of modules (map_1000)"
+for p in 8 17 24 32; do
+  "$SIM" --modules "$p" --maps tests/data/bench/map_1000.yaml \
+    --targets tests/data/bench/targets.csv "${LIMIT[@]}" --json "$OUT/scaling_$p.json" |
+    sed -n '1,6p'
+done
+
+echo "== Micro-benchmarks"
+"$BUILD_DIR/benchmarks/densik-microbench" --benchmark_repetitions=5 \
+  --benchmark_report_aggregates_only=true --benchmark_out="$OUT/microbench.json" \
+  --benchmark_out_format=json
