@@ -64,8 +64,19 @@ struct Workload {
   std::vector<Pose2> targets;  // those whose position is not in an occupied cell
 };
 
-struct Outcome {
+// What the report needs of one solve. Solutions themselves are not kept: 40,000 of them
+// would stream tens of MiB through the caches the density functions live in and slow the
+// very solves being timed.
+struct Record {
   int map = 0;
+  int target = 0;  // index in the workload's targets
+  double error = 0.0;
+  bool collision_free = false;
+  double us = 0.0;
+};
+
+// A drawn configuration.
+struct Drawn {
   Pose2 target;
   densik::Solution solution;
 };
@@ -91,7 +102,7 @@ double Percentile(std::vector<double> v, double q) {
   return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-VariantReport Summarize(const std::string& name, const std::vector<Outcome>& outcomes) {
+VariantReport Summarize(const std::string& name, const std::vector<Record>& outcomes) {
   VariantReport r;
   r.name = name;
   r.n = static_cast<int>(outcomes.size());
@@ -101,11 +112,9 @@ VariantReport Summarize(const std::string& name, const std::vector<Outcome>& out
   int converged_at_report = 0, free = 0;
   int converged[4] = {0, 0, 0, 0};
   double err_sum = 0.0, err_conv_sum = 0.0, time_sum = 0.0;
-  for (const Outcome& o : outcomes) {
-    const densik::Solution& s = o.solution;
-    const double us = std::chrono::duration<double, std::micro>(s.solve_time).count();
-    times_us.push_back(us);
-    time_sum += us;
+  for (const Record& s : outcomes) {
+    times_us.push_back(s.us);
+    time_sum += s.us;
     err_sum += s.error;
     free += s.collision_free;
     for (int t = 0; t < 4; ++t) converged[t] += s.collision_free && s.error <= kTolerances[t];
@@ -146,7 +155,7 @@ int64_t PeakRssBytes() {
 }
 
 std::string SvgDrawing(const Workload& workload, const densik::Manipulator& manipulator,
-                       const std::vector<Outcome>& shown, const std::string& title) {
+                       const std::vector<Drawn>& shown, const std::string& title) {
   const densik::OccupancyGrid& g = workload.grid;
   const double x0 = g.origin().x(), y0 = g.origin().y();
   const double w = g.width() * g.resolution(), h = g.height() * g.resolution();
@@ -178,7 +187,7 @@ std::string SvgDrawing(const Workload& workload, const densik::Manipulator& mani
   const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
                            "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   int c = 0;
-  for (const Outcome& o : shown) {
+  for (const Drawn& o : shown) {
     const char* colour = colours[c++ % 8];
     svg << "<polyline fill='none' stroke='" << colour << "' stroke-width='0.06' points='"
         << manipulator.base().x() << "," << manipulator.base().y();
@@ -322,18 +331,21 @@ int main(int argc, char** argv) {
   for (const Workload& w : workloads) fields.emplace_back(manipulator, w.grid);
 
   std::vector<VariantReport> reports;
-  std::map<std::string, std::vector<Outcome>> outcomes_by_variant;
+  std::map<std::string, std::vector<Record>> records_by_variant;
   for (const Variant& variant : variants) {
-    std::vector<Outcome>& outcomes = outcomes_by_variant[variant.name];
+    std::vector<Record>& records = records_by_variant[variant.name];
     densik::SolveOptions options;
     options.avoidance = variant.avoidance;
     for (size_t m = 0; m < workloads.size(); ++m) {
       const densik::ObstacleField* field = variant.uses_obstacles ? &fields[m] : nullptr;
-      for (const Pose2& target : workloads[m].targets) {
-        outcomes.push_back({static_cast<int>(m), target, solver.Solve(target, field, options)});
+      const std::vector<Pose2>& targets = workloads[m].targets;
+      for (size_t t = 0; t < targets.size(); ++t) {
+        const densik::Solution s = solver.Solve(targets[t], field, options);
+        records.push_back({static_cast<int>(m), static_cast<int>(t), s.error, s.collision_free,
+                           std::chrono::duration<double, std::micro>(s.solve_time).count()});
       }
     }
-    reports.push_back(Summarize(variant.name, outcomes));
+    reports.push_back(Summarize(variant.name, records));
   }
 
   PrintTable(reports, build_s, densities.memory_bytes(), manipulator);
@@ -369,20 +381,27 @@ int main(int argc, char** argv) {
   if (!svg_file.empty() && !workloads.empty()) {
     // Like the paper's Fig. 6: a few configurations of the most avoidance-aware variant run,
     // converged ones first, spread over the targets of the first map.
-    const std::string shown_variant = variants.back().name;
-    std::vector<Outcome> shown;
-    const std::vector<Outcome>& outcomes = outcomes_by_variant[shown_variant];
-    std::vector<const Outcome*> first_map;
-    for (const Outcome& o : outcomes) {
-      if (o.map == 0 && o.solution.converged) first_map.push_back(&o);
+    const Variant& shown_variant = variants.back();
+    std::vector<int> converged_on_first_map;
+    for (const Record& r : records_by_variant[shown_variant.name]) {
+      if (r.map == 0 && r.collision_free && r.error <= kTolerances[kReportTolerance]) {
+        converged_on_first_map.push_back(r.target);
+      }
     }
+    densik::SolveOptions options;
+    options.avoidance = shown_variant.avoidance;
+    std::vector<Drawn> shown;
     const size_t wanted = 8;
-    for (size_t k = 0; k < wanted && !first_map.empty(); ++k) {
-      shown.push_back(*first_map[(k * 7919 + 13) % first_map.size()]);
+    for (size_t k = 0; k < wanted && !converged_on_first_map.empty(); ++k) {
+      const Pose2& target = workloads[0].targets[static_cast<size_t>(
+          converged_on_first_map[(k * 7919 + 13) % converged_on_first_map.size()])];
+      shown.push_back(
+          {target,
+           solver.Solve(target, shown_variant.uses_obstacles ? &fields[0] : nullptr, options)});
     }
     std::ofstream out(svg_file);
     out << SvgDrawing(workloads[0], manipulator, shown,
-                      "densik " + shown_variant + " on " + workloads[0].name);
+                      "densik " + shown_variant.name + " on " + workloads[0].name);
     if (!out) {
       std::cerr << "densik-sim: cannot write " << svg_file << "\n";
       return 1;
