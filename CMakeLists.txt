@@ -35,6 +35,7 @@ endif()
 
 if(DENSIK_BUILD_SERVER)
   add_subdirectory(proto)
+  add_subdirectory(server)
 endif()
 
 if(DENSIK_BUILD_TESTS)

@@ -1,0 +1,237 @@
+#include "convert.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace densik::server {
+
+namespace {
+
+grpc::Status Invalid(const std::string& field, const std::string& what) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, field + ": " + what);
+}
+
+grpc::Status CheckFinite(double value, const std::string& field) {
+  if (std::isfinite(value)) return grpc::Status::OK;
+  return Invalid(field, fmt::format("must be finite, got {}", value));
+}
+
+// The oneof shared by SolveRequest and SolveBatchRequest.
+template <typename Request>
+grpc::Status ToObstacles(const Request& request, const RequestLimits& limits, bool outside_occupied,
+                         ObstacleSpec* out) {
+  switch (request.obstacles_case()) {
+    case Request::kGrid:
+      out->kind = ObstacleSpec::Kind::kInlineGrid;
+      out->grid.emplace();
+      return ToGrid(request.grid(), "grid", limits, outside_occupied, &*out->grid);
+    case Request::kMapId:
+      out->kind = ObstacleSpec::Kind::kMapId;
+      return ToMapId(request.map_id(), "map_id", &out->map_id);
+    case Request::OBSTACLES_NOT_SET:
+      out->kind = ObstacleSpec::Kind::kFreeSpace;
+      return grpc::Status::OK;
+  }
+  return Invalid("obstacles", "unknown oneof case");
+}
+
+}  // namespace
+
+grpc::Status ToPose(const v1::Pose2D& pose, const std::string& field, Pose2* out) {
+  for (auto [value, name] :
+       {std::pair{pose.x(), ".x"}, {pose.y(), ".y"}, {pose.theta(), ".theta"}}) {
+    if (grpc::Status s = CheckFinite(value, field + name); !s.ok()) return s;
+  }
+  *out = Pose2(pose.x(), pose.y(), pose.theta());
+  return grpc::Status::OK;
+}
+
+grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
+                    const RequestLimits& limits, bool outside_occupied, OccupancyGrid* out) {
+  const double ox = grid.origin().x();
+  const double oy = grid.origin().y();
+  if (grpc::Status s = CheckFinite(ox, field + ".origin.x"); !s.ok()) return s;
+  if (grpc::Status s = CheckFinite(oy, field + ".origin.y"); !s.ok()) return s;
+  if (grpc::Status s = CheckFinite(grid.resolution(), field + ".resolution"); !s.ok()) return s;
+  if (!(grid.resolution() > 0.0)) {
+    return Invalid(field + ".resolution", fmt::format("must be > 0, got {}", grid.resolution()));
+  }
+  const uint64_t cells = uint64_t{grid.width()} * uint64_t{grid.height()};
+  if (cells > static_cast<uint64_t>(limits.max_grid_cells)) {
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        fmt::format("{}: {} x {} = {} cells exceed the server's limit of {} (--max-grid-cells)",
+                    field, grid.width(), grid.height(), cells, limits.max_grid_cells));
+  }
+  constexpr uint32_t kMaxSide = std::numeric_limits<int32_t>::max();
+  if (grid.width() > kMaxSide || grid.height() > kMaxSide) {
+    return Invalid(field, fmt::format("width and height must be at most {}", kMaxSide));
+  }
+  // ObstacleField pads the grid by its widest sector arm on every side: a very fine
+  // resolution turns a small grid into a huge padded one.
+  const SectorSpec sectors;
+  const double pad =
+      std::max(1.0, std::round(std::max(sectors.b_arm, sectors.c_arm) / grid.resolution()));
+  const double padded = (grid.width() + 2.0 * pad + 2.0) * (grid.height() + 2.0 * pad + 2.0);
+  if (padded > static_cast<double>(limits.max_grid_cells)) {
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        fmt::format("{}.resolution: {} pads the grid to {:.0f} cells, over the server's limit "
+                    "of {} (--max-grid-cells)",
+                    field, grid.resolution(), padded, limits.max_grid_cells));
+  }
+  if (grid.cells().size() != cells) {
+    return Invalid(field + ".cells",
+                   fmt::format("holds {} bytes, but width * height = {} x {} = {}",
+                               grid.cells().size(), grid.width(), grid.height(), cells));
+  }
+  // The far corner must be finite too, or cell coordinates overflow.
+  if (!std::isfinite(ox + grid.resolution() * grid.width()) ||
+      !std::isfinite(oy + grid.resolution() * grid.height())) {
+    return Invalid(field, "origin + resolution * size is not finite");
+  }
+  const auto* bytes = reinterpret_cast<const uint8_t*>(grid.cells().data());
+  *out = OccupancyGrid(Eigen::Vector2d(ox, oy), grid.resolution(), static_cast<int>(grid.width()),
+                       static_cast<int>(grid.height()),
+                       std::vector<uint8_t>(bytes, bytes + grid.cells().size()), outside_occupied);
+  return grpc::Status::OK;
+}
+
+grpc::Status ToSolveOptions(const v1::SolveOptions& options, SolveOptions* out,
+                            bool* outside_occupied) {
+  SolveOptions result;
+  switch (options.avoidance()) {
+    case v1::AVOIDANCE_UNSPECIFIED:
+    case v1::AVOIDANCE_ABC:
+      result.avoidance = Avoidance::kABC;
+      break;
+    case v1::AVOIDANCE_NONE:
+      result.avoidance = Avoidance::kNone;
+      break;
+    case v1::AVOIDANCE_A:
+      result.avoidance = Avoidance::kA;
+      break;
+    case v1::AVOIDANCE_AB:
+      result.avoidance = Avoidance::kAB;
+      break;
+    default:
+      return Invalid("options.avoidance", fmt::format("unknown value {}", options.avoidance()));
+  }
+  switch (options.search_mode()) {
+    case v1::SEARCH_MODE_UNSPECIFIED:
+    case v1::SEARCH_MODE_GREEDY:
+      break;
+    default:
+      return Invalid("options.search_mode", fmt::format("unknown value {}", options.search_mode()));
+  }
+  if (options.has_tolerance()) {
+    const double tolerance = options.tolerance();
+    if (!std::isfinite(tolerance) || tolerance < 0.0) {
+      return Invalid("options.tolerance",
+                     fmt::format("must be finite and >= 0, got {}", tolerance));
+    }
+    result.tolerance = tolerance;
+  }
+  *out = result;
+  *outside_occupied = options.outside_occupied();
+  return grpc::Status::OK;
+}
+
+grpc::Status ToMapId(const std::string& map_id, const std::string& field, Digest* out) {
+  std::optional<Digest> digest = ParseHexDigest(map_id);
+  if (!digest) {
+    return Invalid(field, fmt::format("expected 64 lowercase hexadecimal digits (the id "
+                                      "PutObstacleMap returned), got {} characters",
+                                      map_id.size()));
+  }
+  *out = *digest;
+  return grpc::Status::OK;
+}
+
+grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& limits,
+                          SolveQuery* out) {
+  out->manipulator = request.manipulator();
+  if (!request.has_target()) return Invalid("target", "required");
+  if (grpc::Status s = ToPose(request.target(), "target", &out->target); !s.ok()) return s;
+  if (grpc::Status s = ToSolveOptions(request.options(), &out->options, &out->outside_occupied);
+      !s.ok()) {
+    return s;
+  }
+  return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
+}
+
+grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
+                          BatchQuery* out) {
+  out->manipulator = request.manipulator();
+  if (request.targets_size() == 0) {
+    return Invalid("targets", "empty batch; send at least one target");
+  }
+  if (request.targets_size() > limits.max_batch) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        fmt::format("targets: {} targets exceed the server's batch limit of {} "
+                                    "(--max-batch)",
+                                    request.targets_size(), limits.max_batch));
+  }
+  out->targets.resize(static_cast<size_t>(request.targets_size()));
+  for (int k = 0; k < request.targets_size(); ++k) {
+    if (grpc::Status s = ToPose(request.targets(k), fmt::format("targets[{}]", k),
+                                &out->targets[static_cast<size_t>(k)]);
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (grpc::Status s = ToSolveOptions(request.options(), &out->options, &out->outside_occupied);
+      !s.ok()) {
+    return s;
+  }
+  return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
+}
+
+void FromPose(const Pose2& pose, v1::Pose2D* out) {
+  out->set_x(pose.x());
+  out->set_y(pose.y());
+  out->set_theta(pose.theta());
+}
+
+void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out) {
+  out->mutable_states()->Assign(solution.states.begin(), solution.states.end());
+  out->mutable_frames()->Reserve(static_cast<int>(solution.frames.size()));
+  for (const Pose2& frame : solution.frames) FromPose(frame, out->add_frames());
+  FromPose(solution.end_effector, out->mutable_end_effector());
+  out->set_error(solution.error);
+  out->set_collision_free(solution.collision_free);
+  out->set_converged(solution.converged);
+  out->set_solve_time_us(std::chrono::duration<double, std::micro>(solution.solve_time).count());
+  out->set_outcome(outcome);
+  out->set_first_colliding_module(solution.first_colliding_module);
+}
+
+void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
+                     bool is_default, v1::Manipulator* out) {
+  out->set_name(manipulator.name());
+  FromPose(manipulator.base(), out->mutable_base());
+  for (const Module& module : manipulator.modules()) {
+    v1::Module* m = out->add_modules();
+    m->set_kind(module.kind);
+    for (const ModuleState& state : module.states) {
+      v1::ModuleState* s = m->add_states();
+      FromPose(state.transform, s->mutable_transform());
+      for (const Eigen::Vector2d& p : state.body) {
+        v1::Point2D* q = s->add_body();
+        q->set_x(p.x());
+        q->set_y(p.y());
+      }
+    }
+  }
+  out->set_reach(manipulator.Reach());
+  out->mutable_density_grid()->set_cell_size(densities.spec().cell_size);
+  out->mutable_density_grid()->set_orientation_bins(densities.spec().orientation_bins);
+  out->set_density_bytes(densities.memory_bytes());
+  out->set_is_default(is_default);
+}
+
+}  // namespace densik::server

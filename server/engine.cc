@@ -1,0 +1,241 @@
+#include "engine.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace densik::server {
+
+void Catalog::Add(std::unique_ptr<LoadedManipulator> manipulator) {
+  manipulators_.push_back(std::move(manipulator));
+}
+
+const LoadedManipulator* Catalog::Find(std::string_view name) const {
+  if (manipulators_.empty()) return nullptr;
+  if (name.empty()) return manipulators_.front().get();
+  for (const auto& m : manipulators_) {
+    if (m->manipulator.name() == name) return m.get();
+  }
+  return nullptr;
+}
+
+size_t Catalog::density_bytes() const {
+  size_t bytes = 0;
+  for (const auto& m : manipulators_) bytes += m->densities.memory_bytes();
+  return bytes;
+}
+
+v1::Outcome ClassifyOutcome(const Solution& solution, const Pose2& target,
+                            const Manipulator& manipulator, double tolerance) {
+  const double distance =
+      std::hypot(target.x() - manipulator.base().x(), target.y() - manipulator.base().y());
+  if (distance > manipulator.Reach() + tolerance) return v1::OUTCOME_UNREACHABLE;
+  if (solution.converged) return v1::OUTCOME_CONVERGED;
+  if (!solution.collision_free) return v1::OUTCOME_COLLISION;
+  return v1::OUTCOME_NOT_CONVERGED;
+}
+
+Engine::Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
+               MetricsRegistry& metrics)
+    : limits_(limits),
+      maps_(map_cache_bytes),
+      pool_(threads),
+      solves_(metrics.AddCounter("densik_solves_total", "Solves by outcome", {"outcome"})) {
+  for (v1::Outcome o : {v1::OUTCOME_CONVERGED, v1::OUTCOME_NOT_CONVERGED, v1::OUTCOME_COLLISION,
+                        v1::OUTCOME_UNREACHABLE}) {
+    std::string name = v1::Outcome_Name(o).substr(std::string_view("OUTCOME_").size());
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    outcome_counters_[o] = &solves_.With({name});
+  }
+}
+
+Engine::~Engine() { pool_.Stop(); }
+
+void Engine::Publish(std::unique_ptr<const Catalog> catalog) {
+  if (owned_catalog_) throw std::logic_error("engine: catalog already published");
+  owned_catalog_ = std::move(catalog);
+  catalog_.store(owned_catalog_.get(), std::memory_order_release);
+}
+
+grpc::Status Engine::Lookup(const std::string& name, const LoadedManipulator** out) const {
+  const Catalog* c = catalog();
+  if (c == nullptr) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "densities are not resident yet; retry when health is SERVING");
+  }
+  *out = c->Find(name);
+  if (*out == nullptr) {
+    std::string names;
+    for (const auto& m : c->manipulators())
+      names += (names.empty() ? "" : ", ") + m->manipulator.name();
+    return grpc::Status(
+        grpc::StatusCode::NOT_FOUND,
+        fmt::format("manipulator: no manipulator named '{}' (this server holds: {})", name, names));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
+                                      bool outside_occupied,
+                                      std::shared_ptr<const ObstacleField>* out) {
+  switch (spec.kind) {
+    case ObstacleSpec::Kind::kFreeSpace:
+      out->reset();
+      return grpc::Status::OK;
+    case ObstacleSpec::Kind::kInlineGrid:
+      *out = std::make_shared<const ObstacleField>(manipulator.manipulator, std::move(*spec.grid));
+      return grpc::Status::OK;
+    case ObstacleSpec::Kind::kMapId:
+      *out = maps_.Field(spec.map_id, manipulator.manipulator, outside_occupied);
+      if (*out == nullptr) {
+        return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                            fmt::format("map_id: this server holds no map {} (never uploaded or "
+                                        "evicted); upload the grid with PutObstacleMap and retry",
+                                        ToHex(spec.map_id)));
+      }
+      return grpc::Status::OK;
+  }
+  return grpc::Status(grpc::StatusCode::INTERNAL, "unknown obstacle kind");
+}
+
+void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
+                      const ObstacleField* obstacles, const SolveOptions& options,
+                      v1::SolveResponse* response) {
+  const Solution solution = manipulator.solver.Solve(target, obstacles, options);
+  const v1::Outcome outcome =
+      ClassifyOutcome(solution, target, manipulator.manipulator, options.tolerance);
+  outcome_counters_[outcome]->Increment();
+  FromSolution(solution, outcome, response);
+}
+
+grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response) {
+  SolveQuery query;
+  if (grpc::Status s = ToSolveQuery(request, limits_, &query); !s.ok()) return s;
+  const LoadedManipulator* manipulator = nullptr;
+  if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
+  try {
+    std::shared_ptr<const ObstacleField> obstacles;
+    if (grpc::Status s =
+            ResolveObstacles(query.obstacles, *manipulator, query.outside_occupied, &obstacles);
+        !s.ok()) {
+      return s;
+    }
+    SolveOne(*manipulator, query.target, obstacles.get(), query.options, response);
+  } catch (const std::exception& e) {
+    // Validation should have caught anything the core rejects; this is a bug if it happens.
+    return grpc::Status(grpc::StatusCode::INTERNAL, std::string("solve failed: ") + e.what());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job) {
+  if (grpc::Status s = ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
+  if (grpc::Status s = Lookup(job->query.manipulator, &job->manipulator); !s.ok()) return s;
+  try {
+    return ResolveObstacles(job->query.obstacles, *job->manipulator, job->query.outside_occupied,
+                            &job->obstacles);
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::INTERNAL,
+                        std::string("obstacle preparation failed: ") + e.what());
+  }
+}
+
+void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
+                      std::function<bool()> cancelled, std::function<void(grpc::Status)> done) {
+  const int n = static_cast<int>(job.query.targets.size());
+  results->mutable_results()->Reserve(n);
+  for (int k = 0; k < n; ++k) results->add_results();
+
+  // Workers take chunks of targets from a shared counter; the last worker to finish answers.
+  constexpr int kChunk = 16;
+  struct State {
+    std::atomic<int> next{0};
+    std::atomic<int> workers{0};
+    std::atomic<bool> stopped{false};
+    std::atomic<bool> failed{false};
+    std::string failure;  // written once, by the worker that sets `failed`
+    std::function<bool()> cancelled;
+    std::function<void(grpc::Status)> done;
+  };
+  auto state = std::make_shared<State>();
+  state->cancelled = std::move(cancelled);
+  state->done = std::move(done);
+  const int workers = std::clamp((n + kChunk - 1) / kChunk, 1, pool_.size());
+  state->workers.store(workers);
+  for (int w = 0; w < workers; ++w) {
+    pool_.Submit([this, &job, results, state, n] {
+      try {
+        for (int begin = state->next.fetch_add(kChunk); begin < n && !state->stopped.load();
+             begin = state->next.fetch_add(kChunk)) {
+          if (state->cancelled()) {
+            state->stopped.store(true);
+            break;
+          }
+          for (int k = begin; k < std::min(begin + kChunk, n); ++k) {
+            SolveOne(*job.manipulator, job.query.targets[static_cast<size_t>(k)],
+                     job.obstacles.get(), job.query.options, results->mutable_results(k));
+          }
+        }
+      } catch (const std::exception& e) {
+        if (!state->failed.exchange(true)) state->failure = e.what();
+        state->stopped.store(true);
+      }
+      if (state->workers.fetch_sub(1) == 1) {
+        if (state->failed.load()) {
+          state->done(grpc::Status(grpc::StatusCode::INTERNAL, "solve failed: " + state->failure));
+        } else if (state->stopped.load()) {
+          state->done(grpc::Status(grpc::StatusCode::CANCELLED, "batch cancelled"));
+        } else {
+          state->done(grpc::Status::OK);
+        }
+      }
+    });
+  }
+}
+
+grpc::Status Engine::PutObstacleMap(const v1::PutObstacleMapRequest& request,
+                                    v1::PutObstacleMapResponse* response) {
+  if (!request.has_grid()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "grid: required");
+  }
+  OccupancyGrid grid;
+  if (grpc::Status s = ToGrid(request.grid(), "grid", limits_, false, &grid); !s.ok()) return s;
+  const MapRegistry::PutResult put = maps_.Put(grid);
+  if (!put.stored) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        fmt::format("grid: {} bytes exceed the map cache of {} bytes "
+                                    "(--map-cache-bytes); send it inline instead",
+                                    put.bytes, maps_.stats().capacity_bytes));
+  }
+  response->set_map_id(ToHex(put.id));
+  response->set_already_present(put.already_present);
+  response->set_bytes(put.bytes);
+  return grpc::Status::OK;
+}
+
+grpc::Status Engine::GetManipulator(const v1::GetManipulatorRequest& request,
+                                    v1::Manipulator* response) const {
+  const LoadedManipulator* m = nullptr;
+  if (grpc::Status s = Lookup(request.name(), &m); !s.ok()) return s;
+  FromManipulator(m->manipulator, m->densities, m == catalog()->Find(""), response);
+  return grpc::Status::OK;
+}
+
+grpc::Status Engine::ListManipulators(v1::ListManipulatorsResponse* response) const {
+  const Catalog* c = catalog();
+  if (c == nullptr) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "densities are not resident yet; retry when health is SERVING");
+  }
+  bool first = true;
+  for (const auto& m : c->manipulators()) {
+    FromManipulator(m->manipulator, m->densities, first, response->add_manipulators());
+    first = false;
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace densik::server

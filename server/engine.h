@@ -1,0 +1,118 @@
+// What the service does, apart from the transport: the manipulators with their densities
+// resident, the map registry, and the solves (one, or a batch in parallel). The gRPC service
+// class only adapts calls to these functions.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <grpcpp/support/status.h>
+
+#include "convert.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+#include "densik/v1/inverse_kinematics.pb.h"
+#include "map_registry.h"
+#include "metrics.h"
+#include "thread_pool.h"
+
+namespace densik::server {
+
+/// A manipulator with its section densities and solver. Not movable: the solver refers to
+/// the other two members.
+struct LoadedManipulator {
+  LoadedManipulator(Manipulator m, SectionDensities d)
+      : manipulator(std::move(m)), densities(std::move(d)), solver(manipulator, densities) {}
+  LoadedManipulator(const LoadedManipulator&) = delete;
+  LoadedManipulator& operator=(const LoadedManipulator&) = delete;
+
+  const Manipulator manipulator;
+  const SectionDensities densities;
+  const Solver solver;
+};
+
+/// The manipulators a server holds; the first added is the default. Immutable once published.
+class Catalog {
+ public:
+  void Add(std::unique_ptr<LoadedManipulator> manipulator);
+  /// The manipulator of that name (empty: the default), or nullptr.
+  const LoadedManipulator* Find(std::string_view name) const;
+  const std::vector<std::unique_ptr<LoadedManipulator>>& manipulators() const {
+    return manipulators_;
+  }
+  size_t density_bytes() const;
+
+ private:
+  std::vector<std::unique_ptr<LoadedManipulator>> manipulators_;
+};
+
+/// The outcome of a solution (OUTCOME_UNREACHABLE when the target position lies farther from
+/// the base than the reach plus the tolerance, whatever the solution).
+v1::Outcome ClassifyOutcome(const Solution& solution, const Pose2& target,
+                            const Manipulator& manipulator, double tolerance);
+
+/// Thread-safe: every public function may be called from any thread.
+class Engine {
+ public:
+  /// @param threads worker threads of SolveBatch (>= 1).
+  Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
+         MetricsRegistry& metrics);
+  ~Engine();
+
+  /// Makes the manipulators available; until then every solve answers UNAVAILABLE. Once.
+  void Publish(std::unique_ptr<const Catalog> catalog);
+  bool ready() const { return catalog_.load(std::memory_order_acquire) != nullptr; }
+  /// The published catalog, or nullptr.
+  const Catalog* catalog() const { return catalog_.load(std::memory_order_acquire); }
+
+  grpc::Status Solve(const v1::SolveRequest& request, v1::SolveResponse* response);
+
+  /// A validated batch with its obstacles resolved, ready to solve in parallel.
+  struct BatchJob {
+    const LoadedManipulator* manipulator = nullptr;
+    BatchQuery query;
+    std::shared_ptr<const ObstacleField> obstacles;  // nullptr: free space
+  };
+  grpc::Status PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job);
+  /// Solves every target of a prepared job on the worker threads, writing results[k] for
+  /// target k, then calls `done` once from a worker thread: OK, or CANCELLED as soon as
+  /// `cancelled()` turns true. `job`, `results` and `cancelled` must stay valid until then.
+  void RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
+                std::function<bool()> cancelled, std::function<void(grpc::Status)> done);
+
+  grpc::Status PutObstacleMap(const v1::PutObstacleMapRequest& request,
+                              v1::PutObstacleMapResponse* response);
+  grpc::Status GetManipulator(const v1::GetManipulatorRequest& request,
+                              v1::Manipulator* response) const;
+  grpc::Status ListManipulators(v1::ListManipulatorsResponse* response) const;
+
+  const MapRegistry& maps() const { return maps_; }
+  const RequestLimits& limits() const { return limits_; }
+  /// Joins the worker threads after the queued batches; call after the server has stopped.
+  void Stop() { pool_.Stop(); }
+
+ private:
+  grpc::Status Lookup(const std::string& name, const LoadedManipulator** out) const;
+  grpc::Status ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
+                                bool outside_occupied, std::shared_ptr<const ObstacleField>* out);
+  void SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
+                const ObstacleField* obstacles, const SolveOptions& options,
+                v1::SolveResponse* response);
+
+  RequestLimits limits_;
+  MapRegistry maps_;
+  ThreadPool pool_;
+  std::atomic<const Catalog*> catalog_{nullptr};
+  std::unique_ptr<const Catalog> owned_catalog_;
+  Family<Counter>& solves_;
+  Counter* outcome_counters_[5] = {};
+};
+
+}  // namespace densik::server

@@ -1,0 +1,131 @@
+// densik-server: the gRPC inverse-kinematics service (DESIGN.md sections 5 and 9).
+#include <signal.h>
+#include <unistd.h>
+
+#include <google/protobuf/stubs/common.h>
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "engine.h"
+#include "server.h"
+
+namespace {
+
+// Resident set size of this process, in bytes (0 when /proc is unavailable).
+size_t ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  size_t pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return pages_resident * static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+}
+
+double MiB(size_t bytes) { return static_cast<double>(bytes) / (1 << 20); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  densik::server::ServerConfig config;
+  std::string log_level = "info";
+  double drain_seconds = 10.0;
+  bool no_reflection = false;
+
+  CLI::App app{"densik-server: inverse kinematics of discretely-actuated manipulators over gRPC"};
+  app.add_option("--listen", config.listen, "gRPC address HOST:PORT (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--threads", config.threads,
+                 "worker threads for SolveBatch and the density build (0: one per core)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--cache-dir", config.cache_dir,
+                 "folder of the density cache (empty: build at every start)");
+  app.add_option("--map-cache-bytes", config.map_cache_bytes,
+                 "bound on the memory of registered obstacle maps and their prepared fields")
+      ->capture_default_str();
+  app.add_option("--max-message-bytes", config.max_message_bytes,
+                 "largest request or response message")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-batch", config.limits.max_batch, "most targets in one SolveBatch")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-grid-cells", config.limits.max_grid_cells,
+                 "largest occupancy grid, in cells (also bounds the grid padded for sectors)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--manipulators", config.manipulators,
+                 "manipulators to hold, the first the default (paper-P, 2 <= P <= 32)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  app.add_option("--metrics", config.metrics_listen,
+                 "Prometheus endpoint HOST:PORT serving /metrics (empty: none)")
+      ->capture_default_str();
+  app.add_flag("--no-reflection", no_reflection, "turn gRPC server reflection off");
+  app.add_option("--drain-seconds", drain_seconds,
+                 "on SIGINT/SIGTERM, how long in-flight calls may take to finish")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+  config.reflection = !no_reflection;
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  // Signals are taken synchronously by sigwait below; block them before any thread starts so
+  // that every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    densik::server::Server server(config);
+    server.Start();
+    spdlog::info(
+        "densik-server {} listening on {} (port {}), health NOT_SERVING until the "
+        "densities are resident",
+        DENSIK_VERSION, config.listen, server.port());
+    server.LoadDensities();
+    const double ready_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::string manipulators;
+    for (const auto& o : server.density_origins()) {
+      if (!manipulators.empty()) manipulators += ", ";
+      manipulators +=
+          fmt::format("{} ({:.1f} MiB densities {} in {:.3f} s)", o.manipulator, MiB(o.bytes),
+                      o.from_cache ? "loaded from cache" : "built", o.seconds);
+    }
+    spdlog::info(
+        "densik-server {} SERVING on port {} after {:.3f} s: gRPC {}, protobuf {}; "
+        "manipulators: {}; {} worker threads; metrics {}; reflection {}; resident memory "
+        "{:.1f} MiB",
+        DENSIK_VERSION, server.port(), ready_s, grpc::Version(),
+        google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION), manipulators,
+        server.config().threads,
+        config.metrics_listen.empty() ? std::string("off")
+                                      : fmt::format("http://{}/metrics (port {})",
+                                                    config.metrics_listen, server.metrics_port()),
+        config.reflection ? "on" : "off", MiB(ResidentBytes()));
+
+    int signal_number = 0;
+    sigwait(&signals, &signal_number);
+    spdlog::info("{} received: draining for up to {} s", strsignal(signal_number), drain_seconds);
+    const auto drain_start = std::chrono::steady_clock::now();
+    server.Shutdown(std::chrono::milliseconds(static_cast<int64_t>(drain_seconds * 1000)));
+    spdlog::info(
+        "densik-server stopped after draining for {:.3f} s",
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count());
+  } catch (const std::exception& e) {
+    spdlog::critical("densik-server: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

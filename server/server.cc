@@ -1,0 +1,171 @@
+#include "server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <charconv>
+#include <stdexcept>
+#include <thread>
+
+#include "engine.h"
+#include "health.h"
+#include "metrics.h"
+#include "service.h"
+
+namespace densik::server {
+
+namespace {
+
+int ResolveThreads(int threads) {
+  if (threads > 0) return threads;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+}  // namespace
+
+Manipulator MakeNamedManipulator(const std::string& name) {
+  constexpr std::string_view kPrefix = "paper-";
+  if (name.starts_with(kPrefix)) {
+    int modules = 0;
+    const char* begin = name.data() + kPrefix.size();
+    const char* end = name.data() + name.size();
+    auto [ptr, ec] = std::from_chars(begin, end, modules);
+    if (ec == std::errc() && ptr == end && modules >= 2 && modules <= 32) {
+      return MakePaperManipulator(modules);
+    }
+  }
+  throw std::invalid_argument("unknown manipulator '" + name +
+                              "' (known: paper-P for P modules, 2 <= P <= 32)");
+}
+
+Server::Server(ServerConfig config) : config_(std::move(config)) {
+  if (config_.manipulators.empty()) throw std::invalid_argument("no manipulator configured");
+  for (const std::string& name : config_.manipulators) {
+    manipulators_.push_back(MakeNamedManipulator(name));
+  }
+  config_.threads = ResolveThreads(config_.threads);
+  metrics_ = std::make_unique<MetricsRegistry>();
+  service_metrics_ = std::make_unique<ServiceMetrics>(*metrics_);
+  engine_ =
+      std::make_unique<Engine>(config_.limits, config_.map_cache_bytes, config_.threads, *metrics_);
+  health_ = std::make_unique<HealthService>(std::vector<std::string>{kServiceName});
+  service_ = std::make_unique<InverseKinematicsService>(*engine_, *service_metrics_);
+
+  metrics_
+      ->AddGauge("densik_build_info", "densik, gRPC and protobuf versions (value 1)",
+                 {"version", "grpc", "protobuf"})
+      .With({DENSIK_VERSION, grpc::Version(),
+             google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION)})
+      .Set(1);
+  Gauge& serving =
+      metrics_->AddGauge("densik_serving", "1 once the densities are resident").With({});
+  Family<Gauge>& density_bytes = metrics_->AddGauge(
+      "densik_density_bytes", "Memory held by the density functions", {"manipulator"});
+  Gauge& maps = metrics_->AddGauge("densik_maps_cached", "Obstacle maps held").With({});
+  Gauge& map_bytes =
+      metrics_->AddGauge("densik_map_cache_bytes", "Bytes held by obstacle maps and their fields")
+          .With({});
+  Gauge& map_capacity =
+      metrics_->AddGauge("densik_map_cache_capacity_bytes", "Bound of the map cache").With({});
+  Gauge& evictions =
+      metrics_->AddGauge("densik_map_cache_evictions", "Maps evicted since start").With({});
+  metrics_->AddCollector(
+      [this, &serving, &density_bytes, &maps, &map_bytes, &map_capacity, &evictions] {
+        const MapRegistry::Stats stats = engine_->maps().stats();
+        maps.Set(static_cast<double>(stats.maps));
+        map_bytes.Set(static_cast<double>(stats.bytes));
+        map_capacity.Set(static_cast<double>(stats.capacity_bytes));
+        evictions.Set(static_cast<double>(stats.evictions));
+        const Catalog* catalog = engine_->catalog();
+        serving.Set(catalog != nullptr ? 1.0 : 0.0);
+        if (catalog != nullptr) {
+          for (const auto& m : catalog->manipulators()) {
+            density_bytes.With({m->manipulator.name()})
+                .Set(static_cast<double>(m->densities.memory_bytes()));
+          }
+        }
+      });
+}
+
+Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
+
+void Server::Start() {
+  if (config_.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.SetMaxReceiveMessageSize(config_.max_message_bytes);
+  builder.SetMaxSendMessageSize(config_.max_message_bytes);
+  builder.RegisterService(service_.get());
+  builder.RegisterService(health_.get());
+  grpc_server_ = builder.BuildAndStart();
+  if (grpc_server_ == nullptr || port_ == 0) {
+    grpc_server_.reset();
+    throw std::runtime_error("cannot listen on " + config_.listen);
+  }
+  if (!config_.metrics_listen.empty()) {
+    metrics_http_ = std::make_unique<MetricsHttpServer>(*metrics_, config_.metrics_listen);
+  }
+}
+
+int Server::metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
+
+void Server::LoadDensities() {
+  auto catalog = std::make_unique<Catalog>();
+  const DensityGridSpec spec;
+  const DensityBuildOptions build{.threads = config_.threads};
+  for (const Manipulator& manipulator : manipulators_) {
+    DensityOrigin origin;
+    origin.manipulator = manipulator.name();
+    const auto start = std::chrono::steady_clock::now();
+    std::optional<SectionDensities> densities;
+    if (!config_.cache_dir.empty()) {
+      CacheLoadResult cached = LoadDensityCache(config_.cache_dir, manipulator, spec);
+      origin.cache_status = cached.status;
+      origin.cache_detail = cached.detail;
+      if (cached.status == CacheStatus::kLoaded) {
+        densities = std::move(cached.densities);
+        origin.from_cache = true;
+      } else if (cached.status == CacheStatus::kMissing) {
+        spdlog::info("density cache for {}: none yet ({}); building", manipulator.name(),
+                     cached.detail);
+      } else {
+        spdlog::warn("density cache for {} not used: {} ({}); rebuilding", manipulator.name(),
+                     CacheStatusName(cached.status), cached.detail);
+      }
+    }
+    if (!densities) {
+      densities = SectionDensities::Build(manipulator, spec, build);
+      if (!config_.cache_dir.empty()) {
+        try {
+          StoreDensityCache(config_.cache_dir, manipulator, *densities);
+          spdlog::info("density cache for {} written to {}", manipulator.name(),
+                       DensityCachePath(config_.cache_dir, manipulator).string());
+        } catch (const std::exception& e) {
+          spdlog::warn("density cache for {} not written: {}", manipulator.name(), e.what());
+        }
+      }
+    }
+    origin.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    origin.bytes = densities->memory_bytes();
+    origins_.push_back(origin);
+    catalog->Add(std::make_unique<LoadedManipulator>(manipulator, std::move(*densities)));
+  }
+  engine_->Publish(std::move(catalog));
+  health_->SetServing(true);
+}
+
+void Server::Shutdown(std::chrono::milliseconds drain) {
+  if (shut_down_) return;
+  shut_down_ = true;
+  health_->Shutdown();
+  if (grpc_server_) {
+    grpc_server_->Shutdown(std::chrono::system_clock::now() + drain);
+    grpc_server_->Wait();
+  }
+  engine_->Stop();
+  metrics_http_.reset();
+}
+
+}  // namespace densik::server

@@ -1,0 +1,98 @@
+// densik-server as a library: the configuration, start-up (listen, health NOT_SERVING, build or
+// load the densities, SERVING) and graceful shutdown. main.cc parses flags and signals around
+// it; the integration tests run it in-process.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "convert.h"
+#include "density_cache.h"
+
+namespace grpc {
+class Server;
+}
+
+namespace densik::server {
+
+class Engine;
+class HealthService;
+class InverseKinematicsService;
+class MetricsHttpServer;
+class MetricsRegistry;
+class ServiceMetrics;
+
+/// The service name of densik's API, as the health service knows it.
+inline constexpr const char* kServiceName = "densik.v1.InverseKinematics";
+
+struct ServerConfig {
+  std::string listen = "127.0.0.1:50051";  ///< HOST:PORT; port 0 picks a free one.
+  int threads = 0;                         ///< SolveBatch and density-build threads; 0 = cores.
+  std::string cache_dir;                   ///< Density cache folder; empty = no cache.
+  size_t map_cache_bytes = size_t{256} << 20;
+  int max_message_bytes = 64 << 20;  ///< Largest request or response.
+  RequestLimits limits;
+  std::string metrics_listen = "127.0.0.1:9464";  ///< Empty = no metrics endpoint.
+  bool reflection = true;
+  /// Manipulators to hold, the first the default: "paper-P" for P in 2..32.
+  std::vector<std::string> manipulators = {"paper-17"};
+};
+
+/// How one manipulator's densities became resident.
+struct DensityOrigin {
+  std::string manipulator;
+  bool from_cache = false;
+  CacheStatus cache_status = CacheStatus::kMissing;  ///< When a cache folder is set.
+  std::string cache_detail;
+  double seconds = 0.0;  ///< Build or load time.
+  size_t bytes = 0;
+};
+
+/// Parses a manipulator name ("paper-P"). @throws std::invalid_argument on an unknown name.
+Manipulator MakeNamedManipulator(const std::string& name);
+
+class Server {
+ public:
+  /// @throws std::invalid_argument on a bad configuration (e.g. unknown manipulator).
+  explicit Server(ServerConfig config);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Listens, with every service answering (health NOT_SERVING, solves UNAVAILABLE).
+  /// @throws std::runtime_error when an address cannot be bound.
+  void Start();
+  /// Builds or loads the densities of every manipulator, then turns health to SERVING.
+  void LoadDensities();
+
+  /// The bound gRPC port (after Start).
+  int port() const { return port_; }
+  /// The bound metrics port, or 0 without a metrics endpoint.
+  int metrics_port() const;
+  const std::vector<DensityOrigin>& density_origins() const { return origins_; }
+  const ServerConfig& config() const { return config_; }
+  Engine& engine() { return *engine_; }
+
+  /// Graceful shutdown: health NOT_SERVING, no new calls, in-flight calls finish (cancelled
+  /// past `drain`), batch workers joined. Idempotent.
+  void Shutdown(std::chrono::milliseconds drain);
+
+ private:
+  ServerConfig config_;
+  std::vector<Manipulator> manipulators_;
+  std::unique_ptr<MetricsRegistry> metrics_;
+  std::unique_ptr<ServiceMetrics> service_metrics_;
+  std::unique_ptr<Engine> engine_;
+  std::unique_ptr<HealthService> health_;
+  std::unique_ptr<InverseKinematicsService> service_;
+  std::unique_ptr<grpc::Server> grpc_server_;
+  std::unique_ptr<MetricsHttpServer> metrics_http_;
+  std::vector<DensityOrigin> origins_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+}  // namespace densik::server

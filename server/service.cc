@@ -1,0 +1,225 @@
+#include "service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <memory>
+
+namespace densik::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* CodeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK:
+      return "OK";
+    case grpc::StatusCode::CANCELLED:
+      return "CANCELLED";
+    case grpc::StatusCode::UNKNOWN:
+      return "UNKNOWN";
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "INVALID_ARGUMENT";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::NOT_FOUND:
+      return "NOT_FOUND";
+    case grpc::StatusCode::ALREADY_EXISTS:
+      return "ALREADY_EXISTS";
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return "PERMISSION_DENIED";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return "FAILED_PRECONDITION";
+    case grpc::StatusCode::ABORTED:
+      return "ABORTED";
+    case grpc::StatusCode::OUT_OF_RANGE:
+      return "OUT_OF_RANGE";
+    case grpc::StatusCode::UNIMPLEMENTED:
+      return "UNIMPLEMENTED";
+    case grpc::StatusCode::INTERNAL:
+      return "INTERNAL";
+    case grpc::StatusCode::UNAVAILABLE:
+      return "UNAVAILABLE";
+    case grpc::StatusCode::DATA_LOSS:
+      return "DATA_LOSS";
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return "UNAUTHENTICATED";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+// SolveBatch: solved on the engine's worker threads, finished by the last of them.
+class BatchReactor final : public grpc::ServerUnaryReactor {
+ public:
+  BatchReactor(Engine& engine, ServiceMetrics& metrics, grpc::CallbackServerContext* context,
+               const v1::SolveBatchRequest* request, v1::SolveBatchResponse* response)
+      : metrics_(metrics), peer_(context->peer()), response_(response) {
+    if (grpc::Status s = engine.PrepareBatch(*request, &job_); !s.ok()) {
+      Done(s);
+      return;
+    }
+    engine.RunBatch(
+        job_, response_, [this] { return cancelled_.load(std::memory_order_relaxed); },
+        [this](grpc::Status s) { Done(s); });
+  }
+
+  void OnCancel() override { cancelled_.store(true, std::memory_order_relaxed); }
+  void OnDone() override { delete this; }
+
+ private:
+  void Done(const grpc::Status& status) {
+    response_->set_wall_time_us(
+        std::chrono::duration<double, std::micro>(Clock::now() - start_).count());
+    metrics_.Record(ServiceMetrics::kSolveBatch, status, start_, peer_);
+    Finish(status);
+  }
+
+  ServiceMetrics& metrics_;
+  const Clock::time_point start_ = Clock::now();
+  const std::string peer_;
+  v1::SolveBatchResponse* response_;
+  Engine::BatchJob job_;
+  std::atomic<bool> cancelled_{false};
+};
+
+// SolveStream: read, solve, write, read again; one message at a time keeps the order.
+class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
+ public:
+  StreamReactor(Engine& engine, ServiceMetrics& metrics, grpc::CallbackServerContext* context)
+      : engine_(engine), metrics_(metrics), peer_(context->peer()) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {  // the client half-closed (or the call broke): every answer has been written
+      Finish(grpc::Status::OK);
+      return;
+    }
+    const Clock::time_point start = Clock::now();
+    response_.Clear();
+    const grpc::Status status = engine_.Solve(request_, &response_);
+    metrics_.Record(ServiceMetrics::kSolveStream, status, start, peer_);
+    if (!status.ok()) {
+      Finish(status);
+      return;
+    }
+    StartWrite(&response_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(grpc::Status(grpc::StatusCode::CANCELLED, "stream broken while writing"));
+      return;
+    }
+    request_.Clear();
+    StartRead(&request_);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  Engine& engine_;
+  ServiceMetrics& metrics_;
+  const std::string peer_;
+  v1::SolveRequest request_;
+  v1::SolveResponse response_;
+};
+
+}  // namespace
+
+const char* ServiceMetrics::MethodName(Method method) {
+  static constexpr const char* kNames[] = {
+      "Solve",          "SolveBatch",       "SolveStream", "PutObstacleMap",
+      "GetManipulator", "ListManipulators", "Ping"};
+  return kNames[method];
+}
+
+ServiceMetrics::ServiceMetrics(MetricsRegistry& registry)
+    : requests_(registry.AddCounter("densik_requests_total",
+                                    "Requests by method and status code (SolveStream: messages)",
+                                    {"method", "code"})) {
+  Family<Histogram>& latency = registry.AddHistogram(
+      "densik_request_duration_seconds",
+      "Server-side latency from request arrival to response (SolveStream: per message)", {"method"},
+      DefaultLatencyBuckets());
+  for (int m = 0; m < kNumMethods; ++m) {
+    latency_[static_cast<size_t>(m)] = &latency.With({MethodName(static_cast<Method>(m))});
+  }
+}
+
+void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::time_point start,
+                            const std::string& peer) {
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  latency_[static_cast<size_t>(method)]->Observe(seconds);
+  requests_.With({MethodName(method), CodeName(status.error_code())}).Increment();
+  if (!status.ok()) {
+    spdlog::warn("{} from {} failed: {} {}", MethodName(method), peer,
+                 CodeName(status.error_code()), status.error_message());
+  } else {
+    spdlog::debug("{} from {}: OK in {:.1f} us", MethodName(method), peer, seconds * 1e6);
+  }
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
+    grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
+    const grpc::Status& status) {
+  metrics_.Record(method, status, start, context->peer());
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerContext* context,
+                                                          const v1::SolveRequest* request,
+                                                          v1::SolveResponse* response) {
+  const Clock::time_point start = Clock::now();
+  return FinishUnary(context, ServiceMetrics::kSolve, start, engine_.Solve(*request, response));
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackServerContext* context,
+                                                               const v1::SolveBatchRequest* request,
+                                                               v1::SolveBatchResponse* response) {
+  return new BatchReactor(engine_, metrics_, context, request, response);
+}
+
+grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsService::SolveStream(
+    grpc::CallbackServerContext* context) {
+  return new StreamReactor(engine_, metrics_, context);
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(
+    grpc::CallbackServerContext* context, const v1::PutObstacleMapRequest* request,
+    v1::PutObstacleMapResponse* response) {
+  const Clock::time_point start = Clock::now();
+  return FinishUnary(context, ServiceMetrics::kPutObstacleMap, start,
+                     engine_.PutObstacleMap(*request, response));
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::GetManipulator(
+    grpc::CallbackServerContext* context, const v1::GetManipulatorRequest* request,
+    v1::Manipulator* response) {
+  const Clock::time_point start = Clock::now();
+  return FinishUnary(context, ServiceMetrics::kGetManipulator, start,
+                     engine_.GetManipulator(*request, response));
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::ListManipulators(
+    grpc::CallbackServerContext* context, const v1::ListManipulatorsRequest* /*request*/,
+    v1::ListManipulatorsResponse* response) {
+  const Clock::time_point start = Clock::now();
+  return FinishUnary(context, ServiceMetrics::kListManipulators, start,
+                     engine_.ListManipulators(response));
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::Ping(grpc::CallbackServerContext* context,
+                                                         const v1::PingRequest* /*request*/,
+                                                         v1::PingResponse* /*response*/) {
+  const Clock::time_point start = Clock::now();
+  return FinishUnary(context, ServiceMetrics::kPing, start, grpc::Status::OK);
+}
+
+}  // namespace densik::server

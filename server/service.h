@@ -1,0 +1,78 @@
+// densik.v1.InverseKinematics on gRPC's callback API: one reactor per call, each handing the
+// request to the Engine and recording the call's status and latency. No solving here.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <string>
+
+#include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "engine.h"
+#include "metrics.h"
+
+namespace densik::server {
+
+/// Per-method request counts by status code and latency histograms.
+class ServiceMetrics {
+ public:
+  enum Method {
+    kSolve,
+    kSolveBatch,
+    kSolveStream,
+    kPutObstacleMap,
+    kGetManipulator,
+    kListManipulators,
+    kPing,
+    kNumMethods
+  };
+  static const char* MethodName(Method method);
+
+  explicit ServiceMetrics(MetricsRegistry& registry);
+
+  /// Records one finished call (for SolveStream: one message) and logs it when it failed.
+  void Record(Method method, const grpc::Status& status,
+              std::chrono::steady_clock::time_point start, const std::string& peer);
+
+ private:
+  Family<Counter>& requests_;
+  std::array<Histogram*, kNumMethods> latency_{};
+};
+
+class InverseKinematicsService final : public v1::InverseKinematics::CallbackService {
+ public:
+  InverseKinematicsService(Engine& engine, ServiceMetrics& metrics)
+      : engine_(engine), metrics_(metrics) {}
+
+  grpc::ServerUnaryReactor* Solve(grpc::CallbackServerContext* context,
+                                  const v1::SolveRequest* request,
+                                  v1::SolveResponse* response) override;
+  grpc::ServerUnaryReactor* SolveBatch(grpc::CallbackServerContext* context,
+                                       const v1::SolveBatchRequest* request,
+                                       v1::SolveBatchResponse* response) override;
+  grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
+      grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* PutObstacleMap(grpc::CallbackServerContext* context,
+                                           const v1::PutObstacleMapRequest* request,
+                                           v1::PutObstacleMapResponse* response) override;
+  grpc::ServerUnaryReactor* GetManipulator(grpc::CallbackServerContext* context,
+                                           const v1::GetManipulatorRequest* request,
+                                           v1::Manipulator* response) override;
+  grpc::ServerUnaryReactor* ListManipulators(grpc::CallbackServerContext* context,
+                                             const v1::ListManipulatorsRequest* request,
+                                             v1::ListManipulatorsResponse* response) override;
+  grpc::ServerUnaryReactor* Ping(grpc::CallbackServerContext* context,
+                                 const v1::PingRequest* request,
+                                 v1::PingResponse* response) override;
+
+ private:
+  // Finishes a unary call through its default reactor, recording it.
+  grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
+                                        ServiceMetrics::Method method,
+                                        std::chrono::steady_clock::time_point start,
+                                        const grpc::Status& status);
+
+  Engine& engine_;
+  ServiceMetrics& metrics_;
+};
+
+}  // namespace densik::server
