@@ -117,18 +117,32 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
 }
 
 ObstacleField::CountGrid ObstacleField::MakeCountGrid(int arm) const {
+  // Occupancy with a margin of pad_ + arm cells, so that the cross sums below need no bounds
+  // checks (preparing a field is on the path of every request that sends its grid inline).
+  const int margin = pad_ + arm;
+  const int ow = grid_.width() + 2 * margin, oh = grid_.height() + 2 * margin;
+  std::vector<uint8_t> occupancy(static_cast<size_t>(ow) * static_cast<size_t>(oh),
+                                 grid_.outside_occupied() ? 1 : 0);
+  for (int iy = 0; iy < grid_.height(); ++iy) {
+    const uint8_t* row = grid_.cells().data() + static_cast<size_t>(iy) * grid_.width();
+    std::copy(row, row + grid_.width(),
+              occupancy.begin() + static_cast<ptrdiff_t>(iy + margin) * ow + margin);
+  }
   const int stride = padded_width_ + 2;
   const uint16_t beyond = grid_.outside_occupied() ? static_cast<uint16_t>(4 * arm + 1) : 0;
   CountGrid g(static_cast<size_t>(stride) * static_cast<size_t>(padded_height_ + 2), beyond);
   for (int py = 0; py < padded_height_; ++py) {
+    // Padded cell (px, py) is grid cell (px - pad_, py - pad_), occupancy cell (px + arm, ...).
+    const uint8_t* centre_row = occupancy.data() + static_cast<size_t>(py + arm) * ow + arm;
+    uint16_t* out = g.data() + static_cast<size_t>(py + 1) * stride + 1;
     for (int px = 0; px < padded_width_; ++px) {
-      const int ix = px - pad_, iy = py - pad_;
-      int count = grid_.Occupied(ix, iy) ? 1 : 0;
+      const uint8_t* c = centre_row + px;
+      int count = *c;
       for (int d = 1; d <= arm; ++d) {
-        count += grid_.Occupied(ix - d, iy) + grid_.Occupied(ix + d, iy) +
-                 grid_.Occupied(ix, iy - d) + grid_.Occupied(ix, iy + d);
+        count +=
+            c[-d] + c[d] + c[-static_cast<ptrdiff_t>(d) * ow] + c[static_cast<ptrdiff_t>(d) * ow];
       }
-      g[static_cast<size_t>(py + 1) * stride + (px + 1)] = static_cast<uint16_t>(count);
+      out[px] = static_cast<uint16_t>(count);
     }
   }
   return g;
@@ -136,44 +150,48 @@ ObstacleField::CountGrid ObstacleField::MakeCountGrid(int arm) const {
 
 void ObstacleField::MakeClearance() {
   const int w = grid_.width(), h = grid_.height();
-  constexpr int kFar = std::numeric_limits<uint16_t>::max();
-  std::vector<int> d(static_cast<size_t>(w) * static_cast<size_t>(h), kFar);
-  auto at = [&](int x, int y) -> int& { return d[static_cast<size_t>(y) * w + x]; };
+  constexpr uint16_t kFar = std::numeric_limits<uint16_t>::max();
+  clearance_.assign(static_cast<size_t>(w) * static_cast<size_t>(h), kFar);
+  uint16_t* d = clearance_.data();
+  const uint8_t* occupied = grid_.cells().data();
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      if (grid_.Occupied(x, y)) {
-        at(x, y) = 0;
+      const size_t k = static_cast<size_t>(y) * w + x;
+      if (occupied[k] != 0) {
+        d[k] = 0;
       } else if (grid_.outside_occupied()) {
-        at(x, y) = std::min({x + 1, y + 1, w - x, h - y});
+        d[k] = static_cast<uint16_t>(std::min({x + 1, y + 1, w - x, h - y, int{kFar}}));
       }
     }
   }
-  // Two chamfer passes over the 8-neighbourhood with unit steps: the exact Chebyshev distance.
+  // Two chamfer passes over the 8-neighbourhood with unit steps: the exact Chebyshev distance
+  // (saturating at kFar).
+  auto relax = [](uint16_t& v, uint16_t n) {
+    if (n < kFar && n + 1 < v) v = static_cast<uint16_t>(n + 1);
+  };
   for (int y = 0; y < h; ++y) {
+    uint16_t* row = d + static_cast<size_t>(y) * w;
+    const uint16_t* up = y > 0 ? row - w : nullptr;
     for (int x = 0; x < w; ++x) {
-      int& v = at(x, y);
-      if (x > 0) v = std::min(v, at(x - 1, y) + 1);
-      if (y > 0) {
-        v = std::min(v, at(x, y - 1) + 1);
-        if (x > 0) v = std::min(v, at(x - 1, y - 1) + 1);
-        if (x + 1 < w) v = std::min(v, at(x + 1, y - 1) + 1);
+      if (x > 0) relax(row[x], row[x - 1]);
+      if (up != nullptr) {
+        relax(row[x], up[x]);
+        if (x > 0) relax(row[x], up[x - 1]);
+        if (x + 1 < w) relax(row[x], up[x + 1]);
       }
     }
   }
   for (int y = h - 1; y >= 0; --y) {
+    uint16_t* row = d + static_cast<size_t>(y) * w;
+    const uint16_t* down = y + 1 < h ? row + w : nullptr;
     for (int x = w - 1; x >= 0; --x) {
-      int& v = at(x, y);
-      if (x + 1 < w) v = std::min(v, at(x + 1, y) + 1);
-      if (y + 1 < h) {
-        v = std::min(v, at(x, y + 1) + 1);
-        if (x + 1 < w) v = std::min(v, at(x + 1, y + 1) + 1);
-        if (x > 0) v = std::min(v, at(x - 1, y + 1) + 1);
+      if (x + 1 < w) relax(row[x], row[x + 1]);
+      if (down != nullptr) {
+        relax(row[x], down[x]);
+        if (x + 1 < w) relax(row[x], down[x + 1]);
+        if (x > 0) relax(row[x], down[x - 1]);
       }
     }
-  }
-  clearance_.resize(d.size());
-  for (size_t k = 0; k < d.size(); ++k) {
-    clearance_[k] = static_cast<uint16_t>(std::min(d[k], kFar));
   }
 }
 
