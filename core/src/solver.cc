@@ -38,6 +38,8 @@ double MaxObstacleFactor(const SectorWeights& w, Avoidance avoidance) {
 
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
     : manipulator_(manipulator), densities_(densities) {
+  for (const Module& m : manipulator.modules())
+    max_states_ = std::max(max_states_, m.states.size());
   if (manipulator.num_modules() > 1 &&
       densities.model_fingerprint() != ModelFingerprint(manipulator)) {
     throw std::invalid_argument("solver: the densities were built for another manipulator (" +
@@ -79,6 +81,12 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     std::vector<int> order;
   };
   thread_local Scratch scratch;
+  if (scratch.order.size() < max_states_) {
+    scratch.candidates.resize(max_states_);
+    scratch.relative.resize(max_states_);
+    scratch.densities.resize(max_states_);
+    scratch.order.resize(max_states_);
+  }
 
   // No obstacle factor exceeds this: counts are whole numbers, so a positive strength is at
   // least the smallest positive weight in use.
@@ -87,10 +95,6 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   for (int i = 0; i + 1 < p; ++i) {
     const Module& module = manipulator_.module(i);
     const size_t num_states = module.states.size();
-    scratch.candidates.resize(num_states);
-    scratch.relative.resize(num_states);
-    scratch.densities.resize(num_states);
-    scratch.order.resize(num_states);
     // Raw pointers: the compiler cannot prove that stores through the vectors leave their
     // own bookkeeping alone, and would reload it on every access.
     Pose2* const candidates = scratch.candidates.data();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <vector>
 
 #include "densik/density.h"
@@ -69,6 +70,7 @@ class Solver {
  private:
   const Manipulator& manipulator_;
   const SectionDensities& densities_;
+  size_t max_states_ = 0;  // most states of any module: the size of the solve's scratch space
 };
 
 }  // namespace densik
