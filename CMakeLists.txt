@@ -36,6 +36,7 @@ endif()
 if(DENSIK_BUILD_SERVER)
   add_subdirectory(proto)
   add_subdirectory(server)
+  add_subdirectory(client)
 endif()
 
 if(DENSIK_BUILD_TESTS)

@@ -1,0 +1,673 @@
+#include "densik/client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <thread>
+#include <utility>
+
+#include "densik/map_digest.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+
+namespace densik {
+
+namespace {
+
+std::string JsonSeconds(std::chrono::milliseconds d) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3fs", static_cast<double>(d.count()) / 1000.0);
+  return text;
+}
+
+std::unique_ptr<grpc::ClientContext> MakeContext(Deadline deadline) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(deadline);
+  return context;
+}
+
+v1::Avoidance ToProtoAvoidance(Avoidance avoidance) {
+  switch (avoidance) {
+    case Avoidance::kNone:
+      return v1::AVOIDANCE_NONE;
+    case Avoidance::kA:
+      return v1::AVOIDANCE_A;
+    case Avoidance::kAB:
+      return v1::AVOIDANCE_AB;
+    case Avoidance::kABC:
+      return v1::AVOIDANCE_ABC;
+  }
+  return v1::AVOIDANCE_UNSPECIFIED;
+}
+
+void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
+  out->set_avoidance(ToProtoAvoidance(settings.avoidance));
+  out->set_tolerance(settings.tolerance);
+  out->set_outside_occupied(settings.outside_occupied);
+}
+
+template <typename Request>
+void FillObstacles(const ObstacleMap& map, Request* request) {
+  if (map.free_space()) return;
+  if (map.transfer() == MapTransfer::kInline) {
+    *request->mutable_grid() = map.grid();
+  } else {
+    request->set_map_id(map.id());
+  }
+}
+
+// Whether a call failed because the server does not hold the map it was sent by id. A NOT_FOUND
+// for an unknown manipulator (the server's message starts with the field name) is final.
+template <typename Request>
+bool NeedsMap(const grpc::Status& status, const Request& request) {
+  return status.error_code() == grpc::StatusCode::NOT_FOUND &&
+         request.obstacles_case() == Request::kMapId &&
+         !status.error_message().starts_with("manipulator");
+}
+
+// One unary call that sends a map by id, asynchronously: on NOT_FOUND for the map it uploads
+// the map once and retries by id, and on a second NOT_FOUND (another replica) sends the grid
+// inline. `Issue` starts the RPC on the callback stub.
+template <typename Request, typename Response, typename Issue>
+class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, Issue>> {
+ public:
+  using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
+
+  MapCall(v1::InverseKinematics::Stub& stub, ObstacleMap map, Deadline deadline, Request request,
+          Issue issue, Done done)
+      : stub_(stub),
+        map_(std::move(map)),
+        deadline_(deadline),
+        request_(std::move(request)),
+        issue_(issue),
+        done_(std::move(done)) {}
+
+  void Start() {
+    context_ = MakeContext(deadline_);
+    response_.Clear();
+    issue_(stub_.async(), context_.get(), &request_, &response_,
+           [self = this->shared_from_this()](grpc::Status status) {
+             self->OnDone(std::move(status));
+           });
+  }
+
+ private:
+  enum class Stage { kById, kAfterUpload, kInline };
+
+  void OnDone(grpc::Status status) {
+    if (NeedsMap(status, request_)) {
+      if (stage_ == Stage::kById) {
+        stage_ = Stage::kAfterUpload;
+        Upload();
+        return;
+      }
+      if (stage_ == Stage::kAfterUpload) {
+        SendInline();
+        return;
+      }
+    }
+    done_(std::move(status), response_, stage_ != Stage::kById);
+  }
+
+  void Upload() {
+    put_context_ = MakeContext(deadline_);
+    *put_request_.mutable_grid() = map_.grid();
+    stub_.async()->PutObstacleMap(put_context_.get(), &put_request_, &put_response_,
+                                  [self = this->shared_from_this()](grpc::Status status) {
+                                    if (status.ok()) {
+                                      self->Start();
+                                    } else {
+                                      self->SendInline();  // its status names the problem
+                                    }
+                                  });
+  }
+
+  void SendInline() {
+    stage_ = Stage::kInline;
+    *request_.mutable_grid() = map_.grid();
+    Start();
+  }
+
+  v1::InverseKinematics::Stub& stub_;
+  ObstacleMap map_;
+  Deadline deadline_;
+  Request request_;
+  Response response_;
+  Issue issue_;
+  Done done_;
+  Stage stage_ = Stage::kById;
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<grpc::ClientContext> put_context_;
+  v1::PutObstacleMapRequest put_request_;
+  v1::PutObstacleMapResponse put_response_;
+};
+
+template <typename Request, typename Response, typename Issue>
+void StartMapCall(v1::InverseKinematics::Stub& stub, const ObstacleMap& map, Deadline deadline,
+                  Request request, Issue issue,
+                  typename MapCall<Request, Response, Issue>::Done done) {
+  std::make_shared<MapCall<Request, Response, Issue>>(stub, map, deadline, std::move(request),
+                                                      issue, std::move(done))
+      ->Start();
+}
+
+// The synchronous twin of MapCall. `call(request, response)` makes one blocking RPC.
+template <typename Request, typename Response, typename Call>
+grpc::Status CallWithMap(const ObstacleMap& map, Request& request, Response* response,
+                         bool* map_uploaded, Call call, std::function<grpc::Status()> upload) {
+  grpc::Status status = call(request, response);
+  *map_uploaded = false;
+  if (!NeedsMap(status, request)) return status;
+  *map_uploaded = true;
+  if (upload().ok()) {
+    response->Clear();
+    status = call(request, response);
+    if (!NeedsMap(status, request)) return status;
+  }
+  *request.mutable_grid() = map.grid();
+  response->Clear();
+  return call(request, response);
+}
+
+BatchResult ToBatchResult(grpc::Status status, const v1::SolveBatchResponse& response) {
+  BatchResult out;
+  out.status = std::move(status);
+  if (!out.status.ok()) return out;
+  out.results.reserve(static_cast<size_t>(response.results_size()));
+  for (const v1::SolveResponse& r : response.results()) {
+    out.results.push_back(ToSolveResult(grpc::Status::OK, r));
+  }
+  out.server_wall_time_us = response.wall_time_us();
+  return out;
+}
+
+}  // namespace
+
+// ---- Free functions ---------------------------------------------------------------------------
+
+std::string ServiceConfigJson(const ClientOptions& options) {
+  std::string json = "{\"loadBalancingConfig\":[{\"" + options.load_balancing + "\":{}}]";
+  if (options.retry.max_attempts > 1) {
+    char multiplier[32];
+    std::snprintf(multiplier, sizeof(multiplier), "%g", options.retry.backoff_multiplier);
+    json +=
+        ",\"methodConfig\":[{\"name\":[{\"service\":\"densik.v1.InverseKinematics\"},"
+        "{\"service\":\"grpc.health.v1.Health\"}],"
+        "\"retryPolicy\":{\"maxAttempts\":" +
+        std::to_string(options.retry.max_attempts) + ",\"initialBackoff\":\"" +
+        JsonSeconds(options.retry.initial_backoff) + "\",\"maxBackoff\":\"" +
+        JsonSeconds(options.retry.max_backoff) + "\",\"backoffMultiplier\":" + multiplier +
+        ",\"retryableStatusCodes\":[\"UNAVAILABLE\"]}}]";
+  }
+  return json + "}";
+}
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target,
+                                           const ClientOptions& options) {
+  grpc::ChannelArguments args;
+  args.SetServiceConfigJSON(ServiceConfigJson(options));
+  args.SetInt(GRPC_ARG_ENABLE_RETRIES, 1);
+  args.SetMaxReceiveMessageSize(options.max_message_bytes);
+  args.SetMaxSendMessageSize(options.max_message_bytes);
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS,
+              static_cast<int>(options.min_reconnect_backoff.count()));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS,
+              static_cast<int>(options.min_reconnect_backoff.count()));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
+              static_cast<int>(options.max_reconnect_backoff.count()));
+  return grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
+}
+
+ObstacleMap::ObstacleMap(const OccupancyGrid& grid, MapTransfer transfer)
+    : ObstacleMap(ToProtoGrid(grid), transfer) {}
+
+ObstacleMap::ObstacleMap(v1::OccupancyGrid grid, MapTransfer transfer)
+    : grid_(std::make_shared<const v1::OccupancyGrid>(std::move(grid))),
+      id_(GridDigestHex(*grid_)),
+      transfer_(transfer) {}
+
+ObstacleMap ObstacleMap::WithTransfer(MapTransfer transfer) const {
+  ObstacleMap copy = *this;
+  copy.transfer_ = transfer;
+  return copy;
+}
+
+v1::OccupancyGrid ToProtoGrid(const OccupancyGrid& grid) {
+  v1::OccupancyGrid out;
+  out.mutable_origin()->set_x(grid.origin().x());
+  out.mutable_origin()->set_y(grid.origin().y());
+  out.set_resolution(grid.resolution());
+  out.set_width(static_cast<uint32_t>(grid.width()));
+  out.set_height(static_cast<uint32_t>(grid.height()));
+  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
+  return out;
+}
+
+v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,
+                                  const SolveSettings& settings) {
+  v1::SolveRequest request;
+  request.set_manipulator(settings.manipulator);
+  request.mutable_target()->set_x(target.x());
+  request.mutable_target()->set_y(target.y());
+  request.mutable_target()->set_theta(target.theta());
+  FillObstacles(map, &request);
+  FillOptions(settings, request.mutable_options());
+  return request;
+}
+
+v1::SolveBatchRequest MakeSolveBatchRequest(std::span<const Pose2> targets, const ObstacleMap& map,
+                                            const SolveSettings& settings) {
+  v1::SolveBatchRequest request;
+  request.set_manipulator(settings.manipulator);
+  request.mutable_targets()->Reserve(static_cast<int>(targets.size()));
+  for (const Pose2& target : targets) {
+    v1::Pose2D* pose = request.add_targets();
+    pose->set_x(target.x());
+    pose->set_y(target.y());
+    pose->set_theta(target.theta());
+  }
+  FillObstacles(map, &request);
+  FillOptions(settings, request.mutable_options());
+  return request;
+}
+
+SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response) {
+  SolveResult out;
+  out.status = std::move(status);
+  if (!out.status.ok()) return out;
+  Solution& s = out.solution;
+  s.states.assign(response.states().begin(), response.states().end());
+  s.frames.reserve(static_cast<size_t>(response.frames_size()));
+  for (const v1::Pose2D& f : response.frames()) s.frames.emplace_back(f.x(), f.y(), f.theta());
+  const v1::Pose2D& end = response.end_effector();
+  s.end_effector = Pose2(end.x(), end.y(), end.theta());
+  s.error = response.error();
+  s.collision_free = response.collision_free();
+  s.first_colliding_module = response.first_colliding_module();
+  s.converged = response.converged();
+  s.solve_time = std::chrono::nanoseconds(std::llround(response.solve_time_us() * 1000.0));
+  out.outcome = response.outcome();
+  return out;
+}
+
+const char* OutcomeName(v1::Outcome outcome) {
+  switch (outcome) {
+    case v1::OUTCOME_CONVERGED:
+      return "CONVERGED";
+    case v1::OUTCOME_NOT_CONVERGED:
+      return "NOT_CONVERGED";
+    case v1::OUTCOME_COLLISION:
+      return "COLLISION";
+    case v1::OUTCOME_UNREACHABLE:
+      return "UNREACHABLE";
+    default:
+      return "UNSPECIFIED";
+  }
+}
+
+const char* StatusCodeName(grpc::StatusCode code) {
+  static constexpr const char* kNames[] = {"OK",
+                                           "CANCELLED",
+                                           "UNKNOWN",
+                                           "INVALID_ARGUMENT",
+                                           "DEADLINE_EXCEEDED",
+                                           "NOT_FOUND",
+                                           "ALREADY_EXISTS",
+                                           "PERMISSION_DENIED",
+                                           "RESOURCE_EXHAUSTED",
+                                           "FAILED_PRECONDITION",
+                                           "ABORTED",
+                                           "OUT_OF_RANGE",
+                                           "UNIMPLEMENTED",
+                                           "INTERNAL",
+                                           "UNAVAILABLE",
+                                           "DATA_LOSS",
+                                           "UNAUTHENTICATED"};
+  const int index = static_cast<int>(code);
+  if (index < 0 || index >= static_cast<int>(std::size(kNames))) return "UNKNOWN_CODE";
+  return kNames[index];
+}
+
+// ---- Client -----------------------------------------------------------------------------------
+
+struct Client::HealthStub {
+  explicit HealthStub(const std::shared_ptr<grpc::Channel>& channel)
+      : stub(grpc::health::v1::Health::NewStub(channel)) {}
+  std::unique_ptr<grpc::health::v1::Health::Stub> stub;
+};
+
+Client::Client(const std::string& target, ClientOptions options)
+    : Client(MakeChannel(target, options), options) {}
+
+Client::Client(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
+    : options_(std::move(options)),
+      channel_(std::move(channel)),
+      stub_(v1::InverseKinematics::NewStub(channel_)),
+      health_(std::make_unique<HealthStub>(channel_)) {}
+
+Client::~Client() = default;
+
+Deadline Client::Resolve(std::optional<Deadline> deadline) const {
+  return deadline ? *deadline : std::chrono::system_clock::now() + options_.timeout;
+}
+
+SolveResult Client::Solve(const Pose2& target, const ObstacleMap& map,
+                          const SolveSettings& settings, std::optional<Deadline> deadline) {
+  const Deadline d = Resolve(deadline);
+  v1::SolveRequest request = MakeSolveRequest(target, map, settings);
+  v1::SolveResponse response;
+  bool uploaded = false;
+  grpc::Status status = CallWithMap(
+      map, request, &response, &uploaded,
+      [&](const v1::SolveRequest& r, v1::SolveResponse* out) {
+        auto context = MakeContext(d);
+        return stub_->Solve(context.get(), r, out);
+      },
+      [&] { return PutObstacleMap(map, d).status; });
+  SolveResult result = ToSolveResult(std::move(status), response);
+  result.map_uploaded = uploaded;
+  return result;
+}
+
+SolveResult Client::Solve(const v1::SolveRequest& request, std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  v1::SolveResponse response;
+  grpc::Status status = stub_->Solve(context.get(), request, &response);
+  return ToSolveResult(std::move(status), response);
+}
+
+BatchResult Client::SolveBatch(std::span<const Pose2> targets, const ObstacleMap& map,
+                               const SolveSettings& settings, std::optional<Deadline> deadline) {
+  const Deadline d = Resolve(deadline);
+  v1::SolveBatchRequest request = MakeSolveBatchRequest(targets, map, settings);
+  v1::SolveBatchResponse response;
+  bool uploaded = false;
+  grpc::Status status = CallWithMap(
+      map, request, &response, &uploaded,
+      [&](const v1::SolveBatchRequest& r, v1::SolveBatchResponse* out) {
+        auto context = MakeContext(d);
+        return stub_->SolveBatch(context.get(), r, out);
+      },
+      [&] { return PutObstacleMap(map, d).status; });
+  BatchResult result = ToBatchResult(std::move(status), response);
+  result.map_uploaded = uploaded;
+  return result;
+}
+
+BatchResult Client::SolveBatch(const v1::SolveBatchRequest& request,
+                               std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  v1::SolveBatchResponse response;
+  grpc::Status status = stub_->SolveBatch(context.get(), request, &response);
+  return ToBatchResult(std::move(status), response);
+}
+
+PutMapResult Client::PutObstacleMap(const ObstacleMap& map, std::optional<Deadline> deadline) {
+  PutMapResult result;
+  if (map.free_space()) {
+    result.status =
+        grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "PutObstacleMap: free space is not a map");
+    return result;
+  }
+  auto context = MakeContext(Resolve(deadline));
+  v1::PutObstacleMapRequest request;
+  *request.mutable_grid() = map.grid();
+  v1::PutObstacleMapResponse response;
+  result.status = stub_->PutObstacleMap(context.get(), request, &response);
+  result.map_id = response.map_id();
+  result.already_present = response.already_present();
+  result.bytes = response.bytes();
+  return result;
+}
+
+PutMapResult Client::PutObstacleMap(const OccupancyGrid& grid, std::optional<Deadline> deadline) {
+  return PutObstacleMap(ObstacleMap(grid), deadline);
+}
+
+ManipulatorResult Client::GetManipulator(const std::string& name,
+                                         std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  v1::GetManipulatorRequest request;
+  request.set_name(name);
+  ManipulatorResult result;
+  result.status = stub_->GetManipulator(context.get(), request, &result.manipulator);
+  return result;
+}
+
+ManipulatorListResult Client::ListManipulators(std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  v1::ListManipulatorsResponse response;
+  ManipulatorListResult result;
+  result.status = stub_->ListManipulators(context.get(), {}, &response);
+  result.manipulators.assign(response.manipulators().begin(), response.manipulators().end());
+  return result;
+}
+
+grpc::Status Client::Ping(std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  v1::PingResponse response;
+  return stub_->Ping(context.get(), {}, &response);
+}
+
+HealthResult Client::Health(const std::string& service, std::optional<Deadline> deadline) {
+  auto context = MakeContext(Resolve(deadline));
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  grpc::health::v1::HealthCheckResponse response;
+  HealthResult result;
+  result.status = health_->stub->Check(context.get(), request, &response);
+  if (result.status.ok()) {
+    result.serving = response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    result.state = grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
+  }
+  return result;
+}
+
+bool Client::WaitUntilServing(Deadline deadline) {
+  using namespace std::chrono_literals;
+  for (;;) {
+    const Deadline attempt = std::min(deadline, std::chrono::system_clock::now() + 1s);
+    if (Health(kInverseKinematicsService, attempt).serving) return true;
+    if (std::chrono::system_clock::now() + 50ms >= deadline) return false;
+    std::this_thread::sleep_for(50ms);
+  }
+}
+
+void Client::SolveAsync(const Pose2& target, const ObstacleMap& map, const SolveSettings& settings,
+                        std::function<void(SolveResult)> done, std::optional<Deadline> deadline) {
+  auto issue = [](v1::InverseKinematics::Stub::async_interface* async, grpc::ClientContext* context,
+                  const v1::SolveRequest* request, v1::SolveResponse* response,
+                  std::function<void(grpc::Status)> on_done) {
+    async->Solve(context, request, response, std::move(on_done));
+  };
+  StartMapCall<v1::SolveRequest, v1::SolveResponse>(
+      *stub_, map, Resolve(deadline), MakeSolveRequest(target, map, settings), issue,
+      [done = std::move(done)](grpc::Status status, v1::SolveResponse& response, bool uploaded) {
+        SolveResult result = ToSolveResult(std::move(status), response);
+        result.map_uploaded = uploaded;
+        done(std::move(result));
+      });
+}
+
+std::future<SolveResult> Client::SolveFuture(const Pose2& target, const ObstacleMap& map,
+                                             const SolveSettings& settings,
+                                             std::optional<Deadline> deadline) {
+  auto promise = std::make_shared<std::promise<SolveResult>>();
+  std::future<SolveResult> future = promise->get_future();
+  SolveAsync(
+      target, map, settings,
+      [promise](SolveResult result) { promise->set_value(std::move(result)); }, deadline);
+  return future;
+}
+
+void Client::SolveBatchAsync(std::span<const Pose2> targets, const ObstacleMap& map,
+                             const SolveSettings& settings, std::function<void(BatchResult)> done,
+                             std::optional<Deadline> deadline) {
+  auto issue = [](v1::InverseKinematics::Stub::async_interface* async, grpc::ClientContext* context,
+                  const v1::SolveBatchRequest* request, v1::SolveBatchResponse* response,
+                  std::function<void(grpc::Status)> on_done) {
+    async->SolveBatch(context, request, response, std::move(on_done));
+  };
+  StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
+      *stub_, map, Resolve(deadline), MakeSolveBatchRequest(targets, map, settings), issue,
+      [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
+                               bool uploaded) {
+        BatchResult result = ToBatchResult(std::move(status), response);
+        result.map_uploaded = uploaded;
+        done(std::move(result));
+      });
+}
+
+std::future<BatchResult> Client::SolveBatchFuture(std::span<const Pose2> targets,
+                                                  const ObstacleMap& map,
+                                                  const SolveSettings& settings,
+                                                  std::optional<Deadline> deadline) {
+  auto promise = std::make_shared<std::promise<BatchResult>>();
+  std::future<BatchResult> future = promise->get_future();
+  SolveBatchAsync(
+      targets, map, settings,
+      [promise](BatchResult result) { promise->set_value(std::move(result)); }, deadline);
+  return future;
+}
+
+void Client::PingAsync(std::function<void(grpc::Status)> done, std::optional<Deadline> deadline) {
+  struct PingCall {
+    std::unique_ptr<grpc::ClientContext> context;
+    v1::PingRequest request;
+    v1::PingResponse response;
+  };
+  auto call = std::make_shared<PingCall>();
+  call->context = MakeContext(Resolve(deadline));
+  stub_->async()->Ping(
+      call->context.get(), &call->request, &call->response,
+      [call, done = std::move(done)](grpc::Status status) { done(std::move(status)); });
+}
+
+std::future<grpc::Status> Client::PingFuture(std::optional<Deadline> deadline) {
+  auto promise = std::make_shared<std::promise<grpc::Status>>();
+  std::future<grpc::Status> future = promise->get_future();
+  PingAsync([promise](grpc::Status status) { promise->set_value(std::move(status)); }, deadline);
+  return future;
+}
+
+std::unique_ptr<SolveSession> Client::OpenSession(const ObstacleMap& map,
+                                                  const SolveSettings& settings,
+                                                  std::optional<Deadline> deadline) {
+  const Deadline d =
+      deadline ? *deadline : std::chrono::system_clock::now() + options_.stream_timeout;
+  return std::unique_ptr<SolveSession>(new SolveSession(*this, map, settings, d));
+}
+
+// ---- SolveSession -----------------------------------------------------------------------------
+
+SolveSession::SolveSession(Client& client, ObstacleMap map, SolveSettings settings,
+                           Deadline deadline)
+    : client_(client), map_(std::move(map)), settings_(std::move(settings)), deadline_(deadline) {
+  Open();
+}
+
+SolveSession::~SolveSession() {
+  if (!finished_) {
+    context_->TryCancel();
+    FinishStream();
+  }
+}
+
+void SolveSession::Open() {
+  context_ = MakeContext(deadline_);
+  stream_ = client_.stub_->SolveStream(context_.get());
+  broken_ = false;
+  finished_ = false;
+}
+
+grpc::Status SolveSession::FinishStream() {
+  if (!finished_) {
+    final_status_ = stream_->Finish();
+    finished_ = true;
+  }
+  return final_status_;
+}
+
+bool SolveSession::Send(const Pose2& target) {
+  pending_.push_back(MakeSolveRequest(target, map_, settings_));
+  if (broken_ || finished_) return false;
+  if (!stream_->Write(pending_.back())) broken_ = true;
+  return !broken_;
+}
+
+SolveResult SolveSession::Solve(const Pose2& target) {
+  if (!pending_.empty()) {
+    return SolveResult{grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                                    "SolveSession::Solve: answers are outstanding; Receive them"),
+                       {},
+                       v1::OUTCOME_UNSPECIFIED,
+                       false};
+  }
+  Send(target);
+  return Receive();
+}
+
+SolveResult SolveSession::Receive() {
+  if (pending_.empty()) {
+    return SolveResult{grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                                    "SolveSession::Receive: no target outstanding"),
+                       {},
+                       v1::OUTCOME_UNSPECIFIED,
+                       false};
+  }
+  for (;;) {
+    v1::SolveResponse response;
+    if (!broken_ && !finished_ && stream_->Read(&response)) {
+      pending_.pop_front();
+      SolveResult result = ToSolveResult(grpc::Status::OK, response);
+      result.map_uploaded = recoveries_ > 0;
+      return result;
+    }
+    broken_ = true;
+    const grpc::Status status = FinishStream();
+    if (Recover(status)) continue;
+    pending_.pop_front();
+    // A stream that ended OK with targets unanswered is a broken contract, not success.
+    return SolveResult{status.ok() ? grpc::Status(grpc::StatusCode::INTERNAL,
+                                                  "SolveStream ended without an answer")
+                                   : status,
+                       {},
+                       v1::OUTCOME_UNSPECIFIED,
+                       recoveries_ > 0};
+  }
+}
+
+bool SolveSession::Recover(const grpc::Status& status) {
+  if (pending_.empty() || !NeedsMap(status, pending_.front()) || recoveries_ >= 2) return false;
+  ++recoveries_;
+  if (recoveries_ == 1) {
+    const Deadline upload_deadline =
+        std::min(deadline_, std::chrono::system_clock::now() + client_.options().timeout);
+    if (!client_.PutObstacleMap(map_, upload_deadline).ok()) ++recoveries_;
+  }
+  if (recoveries_ == 2) {
+    map_ = map_.WithTransfer(MapTransfer::kInline);
+    for (v1::SolveRequest& request : pending_) *request.mutable_grid() = map_.grid();
+  }
+  Open();
+  for (const v1::SolveRequest& request : pending_) {
+    if (!stream_->Write(request)) {
+      broken_ = true;
+      break;
+    }
+  }
+  return true;
+}
+
+grpc::Status SolveSession::Close() {
+  if (finished_) return final_status_;
+  if (!broken_) {
+    stream_->WritesDone();
+    v1::SolveResponse discard;
+    while (!pending_.empty() && stream_->Read(&discard)) pending_.pop_front();
+  }
+  pending_.clear();
+  return FinishStream();
+}
+
+}  // namespace densik
