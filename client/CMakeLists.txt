@@ -2,6 +2,8 @@
 find_package(Protobuf REQUIRED)  # module mode: Debian ships no protobuf CMake config
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
 
 add_library(densik_client
   src/client.cc
@@ -16,4 +18,14 @@ target_link_libraries(densik_client
   PRIVATE OpenSSL::Crypto)
 set_target_properties(densik_client PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME client)
 
+# Drawing an arm over its map, shared by the CLI (and anything else that wants a figure).
+add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc)
+target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(densik_client_tools PUBLIC densik::core)
+
+add_executable(densik-cli cli/main.cc)
+target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI11::CLI11
+                                         nlohmann_json::nlohmann_json)
+
 include(cmake/install.cmake)
+install(TARGETS densik-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

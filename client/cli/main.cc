@@ -1,0 +1,367 @@
+// densik-cli: one-off calls to densik-server (DESIGN.md section 9).
+//
+//   densik-cli [--server ADDR] [--timeout S] [--json] solve --x X --y Y --theta T
+//              [--map FILE.yaml | --circles N --seed S] [--avoidance ABC] [--svg out.svg]
+//   densik-cli [--server ADDR] info [--manipulator NAME]
+//   densik-cli [--server ADDR] health
+//   densik-cli [--server ADDR] put-map FILE.yaml
+//
+// Exit codes: 0 success, 1 a local file could not be read or written, 2 usage, 3 the server is
+// unavailable (or the deadline passed, or it is not SERVING), 4 the server answered an error.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "densik/client.h"
+#include "densik/map_digest.h"
+#include "densik/map_io.h"
+#include "grid_source.h"
+#include "svg.h"
+
+namespace {
+
+using nlohmann::json;
+
+enum ExitCode { kOk = 0, kLocalError = 1, kUsage = 2, kUnavailable = 3, kServerError = 4 };
+
+struct GlobalOptions {
+  std::string server = "127.0.0.1:50051";
+  double timeout_s = 10.0;
+  bool json = false;
+};
+
+int ExitFor(const grpc::Status& status) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::OK:
+      return kOk;
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return kUnavailable;
+    default:
+      return kServerError;
+  }
+}
+
+// Reports a failed call on stderr (and as JSON on stdout with --json).
+int Fail(const GlobalOptions& g, const std::string& what, const grpc::Status& status) {
+  std::cerr << "densik-cli: " << what << " failed: " << densik::StatusCodeName(status.error_code())
+            << ": " << status.error_message();
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    std::cerr << " (is densik-server running on " << g.server << "?)";
+  }
+  std::cerr << "\n";
+  if (g.json) {
+    std::cout << json{{"status", densik::StatusCodeName(status.error_code())},
+                      {"message", status.error_message()}}
+                     .dump(2)
+              << "\n";
+  }
+  return ExitFor(status);
+}
+
+json PoseJson(const densik::Pose2& p) { return {{"x", p.x()}, {"y", p.y()}, {"theta", p.theta()}}; }
+
+std::string PoseText(const densik::Pose2& p) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "x=%.4f y=%.4f theta=%.4f", p.x(), p.y(), p.theta());
+  return text;
+}
+
+densik::Avoidance ParseAvoidance(const std::string& name) {
+  if (name == "NONE") return densik::Avoidance::kNone;
+  if (name == "A") return densik::Avoidance::kA;
+  if (name == "AB") return densik::Avoidance::kAB;
+  return densik::Avoidance::kABC;
+}
+
+densik::Deadline DeadlineOf(const GlobalOptions& g) {
+  return std::chrono::system_clock::now() +
+         std::chrono::duration_cast<std::chrono::system_clock::duration>(
+             std::chrono::duration<double>(g.timeout_s));
+}
+
+struct SolveArgs {
+  double x = 0, y = 0, theta = 0;
+  std::string map_file;
+  int circles = -1;
+  uint64_t seed = 1000;
+  bool inline_map = false;
+  std::string avoidance = "ABC";
+  double tolerance = densik::kDefaultTolerance;
+  std::string manipulator;
+  bool outside_occupied = false;
+  std::string svg_file;
+};
+
+int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
+  std::optional<densik::OccupancyGrid> grid;
+  try {
+    if (!a.map_file.empty()) grid = densik::LoadMapServerMap(a.map_file);
+    if (a.circles >= 0) grid = densik::tools::CircleFieldGrid(a.circles, a.seed);
+  } catch (const std::exception& e) {
+    std::cerr << "densik-cli: " << e.what() << "\n";
+    return kLocalError;
+  }
+  densik::ObstacleMap map;
+  if (grid) {
+    map = densik::ObstacleMap(
+        *grid, a.inline_map ? densik::MapTransfer::kInline : densik::MapTransfer::kById);
+  }
+  densik::SolveSettings settings;
+  settings.manipulator = a.manipulator;
+  settings.avoidance = ParseAvoidance(a.avoidance);
+  settings.tolerance = a.tolerance;
+  settings.outside_occupied = a.outside_occupied;
+  const densik::Pose2 target(a.x, a.y, a.theta);
+
+  densik::Client client(g.server);
+  const auto start = std::chrono::steady_clock::now();
+  const densik::SolveResult result = client.Solve(target, map, settings, DeadlineOf(g));
+  const double round_trip_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (!result.ok()) return Fail(g, "Solve", result.status);
+  const densik::Solution& s = result.solution;
+  const double solve_us = std::chrono::duration<double, std::micro>(s.solve_time).count();
+
+  if (!a.svg_file.empty()) {
+    // The base pose comes from the model; one more call, only when a figure is wanted.
+    densik::Pose2 base;
+    const densik::ManipulatorResult model = client.GetManipulator(a.manipulator, DeadlineOf(g));
+    if (model.ok()) {
+      const auto& b = model.manipulator.base();
+      base = densik::Pose2(b.x(), b.y(), b.theta());
+    }
+    std::ofstream out(a.svg_file);
+    out << densik::tools::ArmSvg(
+        grid ? &*grid : nullptr, base, s.frames, target, s.collision_free,
+        std::string(densik::OutcomeName(result.outcome)) + ", error " + std::to_string(s.error));
+    if (!out) {
+      std::cerr << "densik-cli: cannot write " << a.svg_file << "\n";
+      return kLocalError;
+    }
+  }
+
+  if (g.json) {
+    json frames = json::array();
+    for (const densik::Pose2& f : s.frames) frames.push_back(PoseJson(f));
+    json out = {{"status", "OK"},
+                {"target", PoseJson(target)},
+                {"outcome", densik::OutcomeName(result.outcome)},
+                {"converged", s.converged},
+                {"collision_free", s.collision_free},
+                {"first_colliding_module", s.first_colliding_module},
+                {"error", s.error},
+                {"tolerance", a.tolerance},
+                {"end_effector", PoseJson(s.end_effector)},
+                {"states", s.states},
+                {"frames", frames},
+                {"solve_time_us", solve_us},
+                {"round_trip_us", round_trip_us},
+                {"map_uploaded", result.map_uploaded}};
+    if (!map.free_space()) out["map_id"] = map.id();
+    if (!a.svg_file.empty()) out["svg"] = a.svg_file;
+    std::cout << out.dump(2) << "\n";
+    return kOk;
+  }
+  std::cout << "target      " << PoseText(target) << "\n";
+  std::printf("outcome     %s (error %.4f, tolerance %g, %s)\n",
+              densik::OutcomeName(result.outcome), s.error, a.tolerance,
+              s.collision_free
+                  ? "collision-free"
+                  : ("module " + std::to_string(s.first_colliding_module) + " collides").c_str());
+  std::cout << "end pose    " << PoseText(s.end_effector) << "\n";
+  std::cout << "states     ";
+  for (int state : s.states) std::cout << " " << state;
+  std::cout << "\n";
+  std::printf("time        %.1f us solving on the server, %.0f us round trip\n", solve_us,
+              round_trip_us);
+  if (!map.free_space()) {
+    std::cout << "map         " << map.id() << (result.map_uploaded ? " (uploaded)" : "") << "\n";
+  }
+  if (!a.svg_file.empty()) std::cout << "figure      " << a.svg_file << "\n";
+  return kOk;
+}
+
+int RunInfo(const GlobalOptions& g, const std::string& name) {
+  densik::Client client(g.server);
+  std::vector<densik::v1::Manipulator> manipulators;
+  if (name.empty()) {
+    densik::ManipulatorListResult list = client.ListManipulators(DeadlineOf(g));
+    if (!list.ok()) return Fail(g, "ListManipulators", list.status);
+    manipulators = std::move(list.manipulators);
+  } else {
+    densik::ManipulatorResult one = client.GetManipulator(name, DeadlineOf(g));
+    if (!one.ok()) return Fail(g, "GetManipulator", one.status);
+    manipulators.push_back(std::move(one.manipulator));
+  }
+  if (g.json) {
+    json out = json::array();
+    for (const auto& m : manipulators) {
+      json modules = json::array();
+      for (const auto& module : m.modules()) {
+        json states = json::array();
+        for (const auto& st : module.states()) {
+          states.push_back({{"x", st.transform().x()},
+                            {"y", st.transform().y()},
+                            {"theta", st.transform().theta()}});
+        }
+        modules.push_back({{"kind", module.kind()}, {"states", states}});
+      }
+      out.push_back(
+          {{"name", m.name()},
+           {"default", m.is_default()},
+           {"modules", modules},
+           {"reach", m.reach()},
+           {"base", {{"x", m.base().x()}, {"y", m.base().y()}, {"theta", m.base().theta()}}},
+           {"cell_size", m.density_grid().cell_size()},
+           {"orientation_bins", m.density_grid().orientation_bins()},
+           {"density_bytes", m.density_bytes()}});
+    }
+    std::cout << json{{"server", g.server}, {"manipulators", out}}.dump(2) << "\n";
+    return kOk;
+  }
+  for (const auto& m : manipulators) {
+    std::printf("%s%s: %d modules, reach %.3f, base (%.3f, %.3f, %.3f)\n", m.name().c_str(),
+                m.is_default() ? " (default)" : "", m.modules_size(), m.reach(), m.base().x(),
+                m.base().y(), m.base().theta());
+    if (m.modules_size() > 0) {
+      std::printf("  module 0: %s, %d states\n", m.modules(0).kind().c_str(),
+                  m.modules(0).states_size());
+    }
+    std::printf("  density grid: cell %.3f, %d orientation bins, %.1f MiB resident\n",
+                m.density_grid().cell_size(), m.density_grid().orientation_bins(),
+                static_cast<double>(m.density_bytes()) / (1 << 20));
+  }
+  return kOk;
+}
+
+int RunHealth(const GlobalOptions& g) {
+  densik::Client client(g.server);
+  const densik::HealthResult health =
+      client.Health(densik::kInverseKinematicsService, DeadlineOf(g));
+  if (!health.ok()) return Fail(g, "Health", health.status);
+  if (g.json) {
+    std::cout
+        << json{{"server", g.server}, {"status", health.state}, {"serving", health.serving}}.dump(2)
+        << "\n";
+  } else {
+    std::cout << g.server << ": " << health.state << "\n";
+  }
+  return health.serving ? kOk : kUnavailable;
+}
+
+int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismatch) {
+  std::optional<densik::ObstacleMap> map;
+  try {
+    map.emplace(densik::LoadMapServerMap(file));
+  } catch (const std::exception& e) {
+    std::cerr << "densik-cli: " << e.what() << "\n";
+    return kLocalError;
+  }
+  densik::Client client(g.server);
+  const densik::PutMapResult put = client.PutObstacleMap(*map, DeadlineOf(g));
+  if (!put.ok()) return Fail(g, "PutObstacleMap", put.status);
+  const bool digest_matches = put.map_id == map->id();
+  if (g.json) {
+    std::cout << json{{"map_id", put.map_id},
+                      {"local_digest", map->id()},
+                      {"digest_matches", digest_matches},
+                      {"already_present", put.already_present},
+                      {"bytes", put.bytes}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "map_id " << put.map_id << (put.already_present ? " (already present)" : "")
+              << ", " << put.bytes << " bytes\n";
+  }
+  if (!digest_matches && !allow_mismatch) {
+    std::cerr << "densik-cli: the server's map_id differs from the local digest " << map->id()
+              << ": client and server disagree on the canonical grid encoding\n";
+    return kServerError;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  GlobalOptions g;
+  CLI::App app{"densik-cli: calls densik-server"};
+  app.add_option("--server", g.server, "gRPC target: HOST:PORT, dns:///host:port, ipv4:A,B")
+      ->capture_default_str();
+  app.add_option("--timeout", g.timeout_s, "deadline of each call, in seconds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", g.json, "print JSON instead of text");
+  app.require_subcommand(1);
+
+  SolveArgs solve;
+  CLI::App* solve_cmd = app.add_subcommand("solve", "inverse kinematics for one target pose");
+  solve_cmd->add_option("--x", solve.x, "target x (length units)")->required();
+  solve_cmd->add_option("--y", solve.y, "target y (length units)")->required();
+  solve_cmd->add_option("--theta", solve.theta, "target orientation (radians)")->required();
+  CLI::Option* map_opt =
+      solve_cmd->add_option("--map", solve.map_file, "obstacles: a map_server YAML file")
+          ->check(CLI::ExistingFile);
+  CLI::Option* circles_opt =
+      solve_cmd
+          ->add_option("--circles", solve.circles,
+                       "obstacles: a random field of N circles (radius 0.3-1.0) as in the paper")
+          ->check(CLI::NonNegativeNumber);
+  map_opt->excludes(circles_opt);
+  solve_cmd->add_option("--seed", solve.seed, "seed of the circle field")
+      ->capture_default_str()
+      ->needs(circles_opt);
+  solve_cmd->add_flag("--inline", solve.inline_map,
+                      "send the grid with the request instead of by map_id");
+  solve_cmd->add_option("--avoidance", solve.avoidance, "NONE, A, AB or ABC")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"NONE", "A", "AB", "ABC"}));
+  solve_cmd->add_option("--tolerance", solve.tolerance, "convergence tolerance (eq. 15)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  solve_cmd->add_option("--manipulator", solve.manipulator, "manipulator name (default: server's)");
+  solve_cmd->add_flag("--outside-occupied", solve.outside_occupied,
+                      "space outside the grid counts as occupied");
+  solve_cmd->add_option("--svg", solve.svg_file, "write a drawing of the arm over the map");
+
+  std::string info_name;
+  CLI::App* info_cmd = app.add_subcommand("info", "the manipulators the server holds");
+  info_cmd->add_option("--manipulator", info_name, "only this one");
+
+  CLI::App* health_cmd =
+      app.add_subcommand("health", "grpc.health.v1 status (exit 0 only when SERVING)");
+
+  std::string put_file;
+  bool allow_mismatch = false;
+  CLI::App* put_cmd = app.add_subcommand("put-map", "register a map_server map, print its id");
+  put_cmd->add_option("file", put_file, "map_server YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  put_cmd->add_flag("--allow-digest-mismatch", allow_mismatch,
+                    "do not fail when the server's id differs from the local digest");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  try {
+    if (*solve_cmd) return RunSolve(g, solve);
+    if (*info_cmd) return RunInfo(g, info_name);
+    if (*health_cmd) return RunHealth(g);
+    if (*put_cmd) return RunPutMap(g, put_file, allow_mismatch);
+  } catch (const std::exception& e) {
+    std::cerr << "densik-cli: " << e.what() << "\n";
+    return kLocalError;
+  }
+  return kUsage;
+}
