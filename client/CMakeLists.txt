@@ -18,7 +18,11 @@ target_link_libraries(densik_client
   PRIVATE OpenSSL::Crypto)
 set_target_properties(densik_client PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME client)
 
-# Drawing an arm over its map, shared by the CLI (and anything else that wants a figure).
+# Latency statistics of the load tester (percentiles, histogram): no gRPC, unit-tested alone.
+add_library(densik_loadstats STATIC loadtest/stats.cc)
+target_include_directories(densik_loadstats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/loadtest)
+
+# Obstacle sources and figures shared by the CLI and the load tester.
 add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc)
 target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(densik_client_tools PUBLIC densik::core)
@@ -27,5 +31,10 @@ add_executable(densik-cli cli/main.cc)
 target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
 
+add_executable(densik-loadtest loadtest/main.cc)
+target_link_libraries(densik-loadtest PRIVATE densik::client densik_client_tools densik_loadstats
+                                              CLI11::CLI11 nlohmann_json::nlohmann_json
+                                              Threads::Threads)
+
 include(cmake/install.cmake)
-install(TARGETS densik-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS densik-cli densik-loadtest RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
