@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, configures, builds (warnings are errors) and runs every test.
-# Usage: scripts/test.sh            (build dir: build/ci, override with BUILD_DIR=...)
+#   stage 1: the whole project, Release, every test (ctest)
+#   stage 2: the core library's tests under AddressSanitizer + UndefinedBehaviorSanitizer
+# Usage: scripts/test.sh   (BUILD_DIR=build/ci by default; SKIP_SANITIZERS=1 skips stage 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,8 +12,18 @@ BUILD_DIR=${BUILD_DIR:-build/ci}
 JOBS=${JOBS:-$(nproc)}
 start=$(date +%s)
 
+echo "== stage 1: build and test (Release, -Werror)"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_WERROR=ON
 cmake --build "$BUILD_DIR" -j "$JOBS"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 600
+
+if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
+  echo "== stage 2: core tests under ASan + UBSan"
+  cmake -S . -B "$BUILD_DIR-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDENSIK_WERROR=ON \
+    -DDENSIK_SANITIZE=address,undefined -DDENSIK_BUILD_SERVER=OFF -DDENSIK_BUILD_BENCHMARKS=OFF
+  cmake --build "$BUILD_DIR-asan" -j "$JOBS"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$BUILD_DIR-asan" --output-on-failure -j "$JOBS" --timeout 600
+fi
 
 echo "test.sh: finished in $(( $(date +%s) - start )) s"
