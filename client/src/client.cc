@@ -73,9 +73,10 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
  public:
   using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
 
-  MapCall(v1::InverseKinematics::Stub& stub, ObstacleMap map, Deadline deadline, Request request,
-          Issue issue, Done done)
+  MapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
+          ObstacleMap map, Deadline deadline, Request request, Issue issue, Done done)
       : stub_(stub),
+        upload_stub_(upload_stub),
         map_(std::move(map)),
         deadline_(deadline),
         request_(std::move(request)),
@@ -112,14 +113,14 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   void Upload() {
     put_context_ = MakeContext(deadline_);
     *put_request_.mutable_grid() = map_.grid();
-    stub_.async()->PutObstacleMap(put_context_.get(), &put_request_, &put_response_,
-                                  [self = this->shared_from_this()](grpc::Status status) {
-                                    if (status.ok()) {
-                                      self->Start();
-                                    } else {
-                                      self->SendInline();  // its status names the problem
-                                    }
-                                  });
+    upload_stub_.async()->PutObstacleMap(put_context_.get(), &put_request_, &put_response_,
+                                         [self = this->shared_from_this()](grpc::Status status) {
+                                           if (status.ok()) {
+                                             self->Start();
+                                           } else {
+                                             self->SendInline();  // its status names the problem
+                                           }
+                                         });
   }
 
   void SendInline() {
@@ -129,6 +130,7 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   }
 
   v1::InverseKinematics::Stub& stub_;
+  v1::InverseKinematics::Stub& upload_stub_;
   ObstacleMap map_;
   Deadline deadline_;
   Request request_;
@@ -143,11 +145,11 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
 };
 
 template <typename Request, typename Response, typename Issue>
-void StartMapCall(v1::InverseKinematics::Stub& stub, const ObstacleMap& map, Deadline deadline,
-                  Request request, Issue issue,
+void StartMapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
+                  const ObstacleMap& map, Deadline deadline, Request request, Issue issue,
                   typename MapCall<Request, Response, Issue>::Done done) {
-  std::make_shared<MapCall<Request, Response, Issue>>(stub, map, deadline, std::move(request),
-                                                      issue, std::move(done))
+  std::make_shared<MapCall<Request, Response, Issue>>(stub, upload_stub, map, deadline,
+                                                      std::move(request), issue, std::move(done))
       ->Start();
 }
 
@@ -337,12 +339,17 @@ struct Client::HealthStub {
 };
 
 Client::Client(const std::string& target, ClientOptions options)
-    : Client(MakeChannel(target, options), options) {}
+    : Client(MakeChannel(target, options), options) {
+  // Same arguments, so the same (shared) connections, but a load balancer of its own: see
+  // upload_stub_ in the header.
+  upload_stub_ = v1::InverseKinematics::NewStub(MakeChannel(target, options_));
+}
 
 Client::Client(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
     : options_(std::move(options)),
       channel_(std::move(channel)),
       stub_(v1::InverseKinematics::NewStub(channel_)),
+      upload_stub_(v1::InverseKinematics::NewStub(channel_)),
       health_(std::make_unique<HealthStub>(channel_)) {}
 
 Client::~Client() = default;
@@ -363,7 +370,7 @@ SolveResult Client::Solve(const Pose2& target, const ObstacleMap& map,
         auto context = MakeContext(d);
         return stub_->Solve(context.get(), r, out);
       },
-      [&] { return PutObstacleMap(map, d).status; });
+      [&] { return Upload(*upload_stub_, map, d).status; });
   SolveResult result = ToSolveResult(std::move(status), response);
   result.map_uploaded = uploaded;
   return result;
@@ -388,7 +395,7 @@ BatchResult Client::SolveBatch(std::span<const Pose2> targets, const ObstacleMap
         auto context = MakeContext(d);
         return stub_->SolveBatch(context.get(), r, out);
       },
-      [&] { return PutObstacleMap(map, d).status; });
+      [&] { return Upload(*upload_stub_, map, d).status; });
   BatchResult result = ToBatchResult(std::move(status), response);
   result.map_uploaded = uploaded;
   return result;
@@ -403,17 +410,22 @@ BatchResult Client::SolveBatch(const v1::SolveBatchRequest& request,
 }
 
 PutMapResult Client::PutObstacleMap(const ObstacleMap& map, std::optional<Deadline> deadline) {
+  return Upload(*stub_, map, Resolve(deadline));
+}
+
+PutMapResult Client::Upload(v1::InverseKinematics::Stub& stub, const ObstacleMap& map,
+                            Deadline deadline) {
   PutMapResult result;
   if (map.free_space()) {
     result.status =
         grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "PutObstacleMap: free space is not a map");
     return result;
   }
-  auto context = MakeContext(Resolve(deadline));
+  auto context = MakeContext(deadline);
   v1::PutObstacleMapRequest request;
   *request.mutable_grid() = map.grid();
   v1::PutObstacleMapResponse response;
-  result.status = stub_->PutObstacleMap(context.get(), request, &response);
+  result.status = stub.PutObstacleMap(context.get(), request, &response);
   result.map_id = response.map_id();
   result.already_present = response.already_present();
   result.bytes = response.bytes();
@@ -481,7 +493,7 @@ void Client::SolveAsync(const Pose2& target, const ObstacleMap& map, const Solve
     async->Solve(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveRequest, v1::SolveResponse>(
-      *stub_, map, Resolve(deadline), MakeSolveRequest(target, map, settings), issue,
+      *stub_, *upload_stub_, map, Resolve(deadline), MakeSolveRequest(target, map, settings), issue,
       [done = std::move(done)](grpc::Status status, v1::SolveResponse& response, bool uploaded) {
         SolveResult result = ToSolveResult(std::move(status), response);
         result.map_uploaded = uploaded;
@@ -509,7 +521,8 @@ void Client::SolveBatchAsync(std::span<const Pose2> targets, const ObstacleMap& 
     async->SolveBatch(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      *stub_, map, Resolve(deadline), MakeSolveBatchRequest(targets, map, settings), issue,
+      *stub_, *upload_stub_, map, Resolve(deadline), MakeSolveBatchRequest(targets, map, settings),
+      issue,
       [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
                                bool uploaded) {
         BatchResult result = ToBatchResult(std::move(status), response);
@@ -643,7 +656,7 @@ bool SolveSession::Recover(const grpc::Status& status) {
   if (recoveries_ == 1) {
     const Deadline upload_deadline =
         std::min(deadline_, std::chrono::system_clock::now() + client_.options().timeout);
-    if (!client_.PutObstacleMap(map_, upload_deadline).ok()) ++recoveries_;
+    if (!client_.Upload(*client_.upload_stub_, map_, upload_deadline).ok()) ++recoveries_;
   }
   if (recoveries_ == 2) {
     map_ = map_.WithTransfer(MapTransfer::kInline);

@@ -274,10 +274,16 @@ class Client {
   friend class SolveSession;
 
   Deadline Resolve(std::optional<Deadline> deadline) const;
+  static PutMapResult Upload(v1::InverseKinematics::Stub& stub, const ObstacleMap& map,
+                             Deadline deadline);
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::InverseKinematics::Stub> stub_;
+  // Uploads after a NOT_FOUND go through a second channel to the same target: its round_robin
+  // turn is independent of the calls on the first, so that alternating NOT_FOUND -> upload ->
+  // retry sequences cannot keep uploading to one replica and retrying on another.
+  std::unique_ptr<v1::InverseKinematics::Stub> upload_stub_;
   struct HealthStub;
   std::unique_ptr<HealthStub> health_;
 };
