@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(densik_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(densik 0.1 REQUIRED)
+add_executable(densik-consumer main.cc)
+target_link_libraries(densik-consumer PRIVATE densik::client densik::core)

@@ -1,0 +1,38 @@
+// An in-process densik-server on a 127.0.0.1 port for the client tests (server/server.h).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "engine.h"
+#include "server.h"
+
+namespace densik::testing {
+
+class TestServer {
+ public:
+  /// @param port 0 picks a free port; a given port restarts a server where one was.
+  explicit TestServer(int port = 0) {
+    server::ServerConfig config;
+    config.listen = "127.0.0.1:" + std::to_string(port);
+    config.metrics_listen.clear();
+    config.cache_dir = DENSIK_TEST_CACHE_DIR;
+    config.threads = 2;
+    server_ = std::make_unique<server::Server>(config);
+    server_->Start();
+    server_->LoadDensities();
+  }
+  ~TestServer() { Stop(); }
+
+  int port() const { return server_->port(); }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port()); }
+  /// Maps the server's registry holds.
+  size_t maps() { return server_->engine().maps().stats().maps; }
+  void Stop() { server_->Shutdown(std::chrono::milliseconds(200)); }
+
+ private:
+  std::unique_ptr<server::Server> server_;
+};
+
+}  // namespace densik::testing

@@ -1,0 +1,189 @@
+// densik-cli and densik-loadtest (the built binaries) against an in-process server: output,
+// JSON, figures and exit codes; a short load test of every method with zero errors.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "densik/map_digest.h"
+#include "densik/map_io.h"
+#include "run_command.h"
+#include "test_server.h"
+
+namespace densik {
+namespace {
+
+using nlohmann::json;
+using testing::RunCommand;
+using testing::TestServer;
+
+const std::string kCli = DENSIK_CLI;
+const std::string kLoadtest = DENSIK_LOADTEST;
+const std::string kMap = std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml";
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("densik-client-test-" + std::to_string(::getpid()) + "-" + name))
+      .string();
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  std::string Cli(const std::string& args) {
+    return kCli + " --server " + server_.address() + " " + args;
+  }
+  TestServer server_;
+};
+
+TEST_F(ToolsTest, CliSolveHumanReadable) {
+  const auto r = RunCommand(Cli("solve --x 10 --y 3 --theta 0.5"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("outcome     CONVERGED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("states"), std::string::npos);
+  EXPECT_NE(r.out.find("end pose"), std::string::npos);
+}
+
+TEST_F(ToolsTest, CliSolveJsonWithMapAndFigure) {
+  const std::string svg = TempPath("arm.svg");
+  const auto r = RunCommand(
+      Cli("--json solve --x 8 --y 4 --theta 1.0 --map " + kMap + " --avoidance ABC --svg " + svg));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const json out = json::parse(r.out);
+  EXPECT_EQ(out["status"], "OK");
+  ASSERT_EQ(out["states"].size(), 17u);
+  ASSERT_EQ(out["frames"].size(), 17u);
+  EXPECT_EQ(out["map_id"], GridDigestHex(LoadMapServerMap(kMap)));
+  EXPECT_TRUE(out["map_uploaded"].get<bool>());
+  const json& end = out["end_effector"];
+  EXPECT_DOUBLE_EQ(end["x"].get<double>(), out["frames"].back()["x"].get<double>());
+  const double dx = end["x"].get<double>() - 8, dy = end["y"].get<double>() - 4;
+  EXPECT_LE(out["error"].get<double>() + 1e-12,
+            std::sqrt(dx * dx + dy * dy) + std::sqrt(0.1) * 3.15);
+  EXPECT_TRUE(out.contains("outcome"));
+  const std::string figure = Slurp(svg);
+  EXPECT_NE(figure.find("<svg"), std::string::npos);
+  EXPECT_NE(figure.find("<polyline"), std::string::npos);
+  EXPECT_NE(figure.find("<rect"), std::string::npos);
+  std::filesystem::remove(svg);
+}
+
+TEST_F(ToolsTest, CliSolveWithCircles) {
+  const auto r =
+      RunCommand(Cli("--json solve --x 12 --y 2 --theta 0 --circles 10 --seed 1001 "
+                     "--inline --avoidance AB"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const json out = json::parse(r.out);
+  EXPECT_FALSE(out["map_uploaded"].get<bool>());  // inline: nothing to upload
+  EXPECT_EQ(server_.maps(), 0u);
+}
+
+TEST_F(ToolsTest, CliServerErrorsExitFour) {
+  const auto r =
+      RunCommand(Cli("--json solve --x 1 --y 1 --theta 0 --manipulator paper-99 "
+                     "2>/dev/null"));
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_EQ(json::parse(r.out)["status"], "NOT_FOUND");
+  EXPECT_EQ(RunCommand(Cli("info --manipulator nope 2>/dev/null")).exit_code, 4);
+}
+
+TEST_F(ToolsTest, CliInfoHealthPutMap) {
+  const auto info = RunCommand(Cli("--json info"));
+  ASSERT_EQ(info.exit_code, 0);
+  const json m = json::parse(info.out)["manipulators"];
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0]["name"], "paper-17");
+  EXPECT_EQ(m[0]["modules"].size(), 17u);
+  const auto text = RunCommand(Cli("info"));
+  EXPECT_NE(text.out.find("paper-17 (default): 17 modules"), std::string::npos) << text.out;
+
+  const auto health = RunCommand(Cli("health"));
+  EXPECT_EQ(health.exit_code, 0);
+  EXPECT_NE(health.out.find("SERVING"), std::string::npos);
+
+  const auto put = RunCommand(Cli("--json put-map " + kMap));
+  ASSERT_EQ(put.exit_code, 0) << put.out;
+  const json p = json::parse(put.out);
+  EXPECT_TRUE(p["digest_matches"].get<bool>());
+  EXPECT_FALSE(p["already_present"].get<bool>());
+  EXPECT_EQ(server_.maps(), 1u);
+  EXPECT_NE(RunCommand(Cli("put-map " + kMap)).out.find("already present"), std::string::npos);
+}
+
+TEST_F(ToolsTest, CliHealthOfStoppedServerIsUnavailable) {
+  const std::string address = server_.address();
+  server_.Stop();
+  EXPECT_EQ(RunCommand(kCli + " --server " + address + " --timeout 2 health 2>/dev/null").exit_code,
+            3);
+}
+
+// Runs the load tester and returns its JSON report.
+json LoadTest(const std::string& address, const std::string& args) {
+  const std::string report = TempPath("loadtest.json");
+  const auto r =
+      RunCommand(kLoadtest + " --server " + address + " --quiet --json " + report + " " + args);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  json out = json::parse(Slurp(report));
+  std::filesystem::remove(report);
+  return out;
+}
+
+TEST_F(ToolsTest, LoadtestSolveByIdWithPingComparison) {
+  const std::string svg = TempPath("hist.svg");
+  const json out = LoadTest(server_.address(),
+                            "--method solve --concurrency 4 --requests 300 "
+                            "--warmup 20 --map " +
+                                kMap + " --compare-ping --svg " + svg);
+  EXPECT_EQ(out["method"], "solve");
+  EXPECT_EQ(out["count"], 300);
+  EXPECT_EQ(out["errors"], 0);
+  EXPECT_EQ(out["codes"]["OK"], 300);
+  EXPECT_GT(out["rps"].get<double>(), 0);
+  const json& l = out["latency_us"];
+  EXPECT_LE(l["min"].get<double>(), l["p50"].get<double>());
+  EXPECT_LE(l["p50"].get<double>(), l["p90"].get<double>());
+  EXPECT_LE(l["p90"].get<double>(), l["p99"].get<double>());
+  EXPECT_LE(l["p99"].get<double>(), l["p999"].get<double>());
+  EXPECT_LE(l["p999"].get<double>(), l["max"].get<double>());
+  int64_t binned = 0;
+  for (const json& bin : out["histogram"]) binned += bin["count"].get<int64_t>();
+  EXPECT_EQ(binned, 300);
+  EXPECT_EQ(out["ping"]["count"], 300);
+  EXPECT_EQ(out["ping"]["errors"], 0);
+  EXPECT_GT(out["ratio"]["p50"].get<double>(), 0);
+  EXPECT_NE(Slurp(svg).find("<svg"), std::string::npos);
+  std::filesystem::remove(svg);
+  EXPECT_EQ(server_.maps(), 1u);
+}
+
+TEST_F(ToolsTest, LoadtestEveryMethodWithoutErrors) {
+  const std::string targets = std::string(DENSIK_TEST_DATA_DIR) + "/bench/targets.csv";
+  for (const std::string& args :
+       {std::string("--method ping --concurrency 8 --requests 400"),
+        "--method solve --concurrency 2 --requests 100 --map-inline " + kMap,
+        "--method batch --concurrency 2 --requests 6 --batch-size 200 --circles 10 --targets " +
+            targets,
+        std::string("--method stream --concurrency 3 --requests 150"),
+        std::string("--method solve --rate 400 --concurrency 8 --duration 0.5"),
+        std::string("--method stream --rate 300 --concurrency 2 --requests 60")}) {
+    SCOPED_TRACE(args);
+    const json out = LoadTest(server_.address(), args + " --warmup 5");
+    EXPECT_EQ(out["errors"], 0);
+    EXPECT_GT(out["count"].get<int64_t>(), 0);
+    if (out["method"] == "batch") {
+      EXPECT_EQ(out["targets"], 6 * 200);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace densik
