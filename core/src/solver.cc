@@ -10,6 +10,10 @@ namespace densik {
 
 namespace {
 
+// Distances closer than this (squared length units) are a tie: mirror-image candidates are
+// equally far from the target up to rounding, and rounding must not pick between them.
+constexpr double kDistanceTie = 1e-9;
+
 // Lexicographic preference of a candidate state for modules before the last.
 struct Candidate {
   double score;     // K_o * rho: higher is better
@@ -18,7 +22,7 @@ struct Candidate {
   bool BetterThan(const Candidate& other) const {
     if (score != other.score) return score > other.score;
     if (strength != other.strength) return strength < other.strength;
-    return distance < other.distance;  // equal: the earlier (lower) state index stays
+    return distance < other.distance - kDistanceTie;  // a tie: the lower state index wins
   }
 };
 
@@ -76,13 +80,12 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
 
   // Scratch space reused across solves on this thread (no allocation on the hot path).
   struct Scratch {
-    std::vector<Pose2> candidates, relative;
+    std::vector<Pose2> relative;
     std::vector<double> densities;
     std::vector<int> order;
   };
   thread_local Scratch scratch;
   if (scratch.order.size() < max_states_) {
-    scratch.candidates.resize(max_states_);
     scratch.relative.resize(max_states_);
     scratch.densities.resize(max_states_);
     scratch.order.resize(max_states_);
@@ -97,14 +100,15 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     const size_t num_states = module.states.size();
     // Raw pointers: the compiler cannot prove that stores through the vectors leave their
     // own bookkeeping alone, and would reload it on every access.
-    Pose2* const candidates = scratch.candidates.data();
     Pose2* const relative = scratch.relative.data();
     double* const densities = scratch.densities.data();
     int* const order = scratch.order.data();
     const ModuleState* const states = module.states.data();
+    // The target seen from the module's proximal frame, then from each candidate's distal
+    // frame: T_s^-1 (F^-1 H_d) = (F T_s)^-1 H_d, without forming F T_s for every candidate.
+    const Pose2 local_target = frame.Between(target);
     for (size_t s = 0; s < num_states; ++s) {
-      candidates[s] = frame * states[s].transform;
-      relative[s] = candidates[s].Between(target);
+      relative[s] = states[s].transform.Between(local_target);
       order[s] = static_cast<int>(s);
     }
     // One batched lookup: the density reads of all candidates overlap.
@@ -139,8 +143,10 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
         strength =
             ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights, avoidance);
       }
-      const double dx = target.x() - candidates[s].x();
-      const double dy = target.y() - candidates[s].y();
+      // Distance of the candidate's distal end to the target, measured in the proximal frame
+      // (rigid motions keep distances).
+      const double dx = local_target.x() - states[s].transform.x();
+      const double dy = local_target.y() - states[s].transform.y();
       const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
       // Equal on every key: the lower state index wins.
       if (best_state < 0 || c.BetterThan(best) || (!best.BetterThan(c) && s < best_state)) {
@@ -149,7 +155,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       }
     }
     solution.states[static_cast<size_t>(i)] = best_state;
-    solution.frames[static_cast<size_t>(i)] = candidates[best_state];
+    solution.frames[static_cast<size_t>(i)] = frame * states[best_state].transform;
     frame = solution.frames[static_cast<size_t>(i)];
   }
 

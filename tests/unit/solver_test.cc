@@ -147,10 +147,10 @@ class PaperSolverTest : public ::testing::Test {
         const double score = ObstacleFactor(strength) * rho;
         const double dx = target.x() - candidate.x(), dy = target.y() - candidate.y();
         const double distance = dx * dx + dy * dy;
-        const bool better =
-            best < 0 || score > best_score ||
-            (score == best_score &&
-             (strength < best_strength || (strength == best_strength && distance < best_distance)));
+        const bool better = best < 0 || score > best_score ||
+                            (score == best_score &&
+                             (strength < best_strength ||
+                              (strength == best_strength && distance < best_distance - 1e-9)));
         if (better) {
           best = s;
           best_score = score;

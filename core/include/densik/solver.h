@@ -45,9 +45,9 @@ struct Solution {
 /// Modules are fixed base to tip. For module i < P - 1 each state S is scored by
 /// K_o^S * rho_{i+1,P}(H^{-1} H_d) (eq. 13; K_o = 1 without avoidance, eq. 10), where H is the
 /// candidate's distal frame; the best score wins, ties going to the lower obstacle strength,
-/// then to the distal end nearer the target, then to the lower state index. The last module
-/// takes the state of least error among those whose body is collision-free (any state when
-/// none is).
+/// then to the distal end nearer the target (by more than 1e-9 squared units), then to the
+/// lower state index. The last module takes the state of least error among those whose body
+/// is collision-free (any state when none is).
 ///
 /// The solver holds references: the manipulator and densities must outlive it. Solve is const
 /// and thread-safe.

@@ -1,0 +1,24 @@
+# Integration tests of densik-server: in-process servers on ephemeral ports, driven through the
+# generated stubs. One ctest per suite, so that a suite shares its server (and its density
+# build) across its cases.
+find_package(GTest REQUIRED)
+find_package(OpenSSL REQUIRED)
+
+add_executable(densik_integration_tests
+  service_test.cc
+  validation_test.cc
+  startup_cache_test.cc
+  shutdown_test.cc
+)
+target_link_libraries(densik_integration_tests PRIVATE
+  densik::service densik::proto densik::core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+target_compile_definitions(densik_integration_tests PRIVATE
+  DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
+  DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>")
+add_dependencies(densik_integration_tests densik-server)
+
+foreach(suite ServiceTest ValidationTest StartupTest CacheTest ShutdownTest)
+  add_test(NAME integration.${suite}
+           COMMAND densik_integration_tests --gtest_filter=${suite}.*)
+  set_tests_properties(integration.${suite} PROPERTIES TIMEOUT 300 LABELS integration)
+endforeach()

@@ -1,0 +1,184 @@
+// Shared helpers of the integration tests: an in-process densik-server on an ephemeral port,
+// stubs, benchmark data, and independent checks of responses (forward kinematics by angle
+// accumulation, eq. 15 by hand) that do not go through the server's code.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "densik/collision.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/map_io.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+#include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server.h"
+
+namespace densik::test {
+
+namespace v1 = ::densik::v1;
+
+inline const std::filesystem::path kBenchDir = DENSIK_BENCH_DATA_DIR;
+
+/// A test configuration: ephemeral ports on 127.0.0.1, two worker threads, no cache.
+inline server::ServerConfig TestConfig() {
+  server::ServerConfig config;
+  config.listen = "127.0.0.1:0";
+  config.metrics_listen = "127.0.0.1:0";
+  config.threads = 2;
+  return config;
+}
+
+/// Starts a server and waits until its densities are resident.
+inline std::unique_ptr<server::Server> StartServer(server::ServerConfig config = TestConfig()) {
+  auto s = std::make_unique<server::Server>(std::move(config));
+  s->Start();
+  s->LoadDensities();
+  return s;
+}
+
+inline std::shared_ptr<grpc::Channel> Connect(int port) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(256 << 20);
+  args.SetMaxSendMessageSize(256 << 20);
+  return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
+                                   grpc::InsecureChannelCredentials(), args);
+}
+
+/// A client context with a deadline, so that no test call can hang.
+inline std::unique_ptr<grpc::ClientContext> Context(double seconds = 30.0) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+  return context;
+}
+
+inline OccupancyGrid BenchMap(int index) {
+  return LoadMapServerMap(kBenchDir / ("map_" + std::to_string(1000 + index) + ".yaml"));
+}
+
+inline std::vector<Pose2> BenchTargets() { return LoadTargetsCsv(kBenchDir / "targets.csv"); }
+
+inline v1::OccupancyGrid ToProto(const OccupancyGrid& grid) {
+  v1::OccupancyGrid out;
+  out.mutable_origin()->set_x(grid.origin().x());
+  out.mutable_origin()->set_y(grid.origin().y());
+  out.set_resolution(grid.resolution());
+  out.set_width(static_cast<uint32_t>(grid.width()));
+  out.set_height(static_cast<uint32_t>(grid.height()));
+  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
+  return out;
+}
+
+inline v1::Pose2D ToProto(const Pose2& pose) {
+  v1::Pose2D out;
+  out.set_x(pose.x());
+  out.set_y(pose.y());
+  out.set_theta(pose.theta());
+  return out;
+}
+
+/// The in-process reference: paper-17 and its densities built by the core directly.
+struct Reference {
+  Manipulator arm = MakePaperManipulator(17);
+  SectionDensities densities = SectionDensities::Build(arm);
+  Solver solver{arm, densities};
+};
+
+inline double WrapDifference(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+/// Checks a response of paper-17 without the server's code: frames and end effector by
+/// accumulating joint angles (s - 2) * 18 degrees and unit steps along them, the error by
+/// eq. 15 (L^2 = 0.1, wrapped dtheta), the collision verdict against core's
+/// FirstCollidingModule, convergence and outcome from those.
+inline void ExpectConsistent(const v1::SolveResponse& r, const Pose2& target,
+                             const OccupancyGrid* grid, double tolerance = 0.2,
+                             double reach = 17.0) {
+  ASSERT_EQ(r.states_size(), 17);
+  ASSERT_EQ(r.frames_size(), 17);
+  double x = 0.0, y = 0.0, theta = 0.0;
+  for (int k = 0; k < 17; ++k) {
+    ASSERT_GE(r.states(k), 0);
+    ASSERT_LT(r.states(k), 5);
+    theta += (r.states(k) - 2) * 18.0 * std::numbers::pi / 180.0;
+    x += std::cos(theta);
+    y += std::sin(theta);
+    EXPECT_NEAR(r.frames(k).x(), x, 1e-9) << "frame " << k;
+    EXPECT_NEAR(r.frames(k).y(), y, 1e-9) << "frame " << k;
+    EXPECT_NEAR(WrapDifference(r.frames(k).theta() - theta), 0.0, 1e-9) << "frame " << k;
+  }
+  EXPECT_NEAR(r.end_effector().x(), x, 1e-9);
+  EXPECT_NEAR(r.end_effector().y(), y, 1e-9);
+  EXPECT_NEAR(WrapDifference(r.end_effector().theta() - theta), 0.0, 1e-9);
+  const double dx = x - target.x();
+  const double dy = y - target.y();
+  const double dtheta = WrapDifference(theta - target.theta());
+  const double error = std::sqrt(dx * dx + dy * dy + 0.1 * dtheta * dtheta);
+  EXPECT_NEAR(r.error(), error, 1e-9);
+
+  const std::vector<int> states(r.states().begin(), r.states().end());
+  const int colliding =
+      grid != nullptr ? FirstCollidingModule(*grid, MakePaperManipulator(17), states) : -1;
+  EXPECT_EQ(r.first_colliding_module(), colliding);
+  EXPECT_EQ(r.collision_free(), colliding < 0);
+  EXPECT_EQ(r.converged(), colliding < 0 && r.error() <= tolerance);
+  const bool unreachable = std::hypot(target.x(), target.y()) > reach + tolerance;
+  const v1::Outcome expected = unreachable      ? v1::OUTCOME_UNREACHABLE
+                               : r.converged()  ? v1::OUTCOME_CONVERGED
+                               : colliding >= 0 ? v1::OUTCOME_COLLISION
+                                                : v1::OUTCOME_NOT_CONVERGED;
+  EXPECT_EQ(r.outcome(), expected);
+  EXPECT_GE(r.solve_time_us(), 0.0);
+}
+
+/// Whether a response equals an in-process solution exactly (every state and every double).
+inline void ExpectSameAsCore(const v1::SolveResponse& r, const Solution& s) {
+  ASSERT_EQ(r.states_size(), static_cast<int>(s.states.size()));
+  for (size_t k = 0; k < s.states.size(); ++k) {
+    ASSERT_EQ(r.states(static_cast<int>(k)), s.states[k]) << "module " << k;
+  }
+  ASSERT_EQ(r.frames_size(), static_cast<int>(s.frames.size()));
+  for (size_t k = 0; k < s.frames.size(); ++k) {
+    const v1::Pose2D& f = r.frames(static_cast<int>(k));
+    ASSERT_EQ(f.x(), s.frames[k].x());
+    ASSERT_EQ(f.y(), s.frames[k].y());
+    ASSERT_EQ(f.theta(), s.frames[k].theta());
+  }
+  ASSERT_EQ(r.end_effector().x(), s.end_effector.x());
+  ASSERT_EQ(r.end_effector().y(), s.end_effector.y());
+  ASSERT_EQ(r.end_effector().theta(), s.end_effector.theta());
+  ASSERT_EQ(r.error(), s.error);
+  ASSERT_EQ(r.collision_free(), s.collision_free);
+  ASSERT_EQ(r.first_colliding_module(), s.first_colliding_module);
+  ASSERT_EQ(r.converged(), s.converged);
+}
+
+/// Whether two responses are the same answer (solve times aside).
+inline bool SameAnswer(const v1::SolveResponse& a, const v1::SolveResponse& b) {
+  v1::SolveResponse x = a, y = b;
+  x.clear_solve_time_us();
+  y.clear_solve_time_us();
+  return x.SerializeAsString() == y.SerializeAsString();
+}
+
+/// grpc.health.v1.Health/Check of a service ("" = the server).
+inline grpc::health::v1::HealthCheckResponse::ServingStatus HealthStatus(
+    grpc::health::v1::Health::Stub& stub, const std::string& service, grpc::Status* status) {
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  grpc::health::v1::HealthCheckResponse response;
+  *status = stub.Check(Context(5).get(), request, &response);
+  return response.status();
+}
+
+}  // namespace densik::test
