@@ -543,6 +543,42 @@ std::future<BatchResult> Client::SolveBatchFuture(std::span<const Pose2> targets
   return future;
 }
 
+namespace {
+
+// One raw unary call: the shared request, a context and the response, alive until `done` ran.
+template <typename Request, typename Response>
+struct RawCall {
+  std::shared_ptr<const Request> request;
+  std::unique_ptr<grpc::ClientContext> context;
+  Response response;
+};
+
+}  // namespace
+
+void Client::SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
+                        std::function<void(grpc::Status, const v1::SolveResponse&)> done,
+                        std::optional<Deadline> deadline) {
+  auto call = std::make_shared<RawCall<v1::SolveRequest, v1::SolveResponse>>();
+  call->request = std::move(request);
+  call->context = MakeContext(Resolve(deadline));
+  stub_->async()->Solve(call->context.get(), call->request.get(), &call->response,
+                        [call, done = std::move(done)](grpc::Status status) {
+                          done(std::move(status), call->response);
+                        });
+}
+
+void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
+                             std::function<void(grpc::Status, const v1::SolveBatchResponse&)> done,
+                             std::optional<Deadline> deadline) {
+  auto call = std::make_shared<RawCall<v1::SolveBatchRequest, v1::SolveBatchResponse>>();
+  call->request = std::move(request);
+  call->context = MakeContext(Resolve(deadline));
+  stub_->async()->SolveBatch(call->context.get(), call->request.get(), &call->response,
+                             [call, done = std::move(done)](grpc::Status status) {
+                               done(std::move(status), call->response);
+                             });
+}
+
 void Client::PingAsync(std::function<void(grpc::Status)> done, std::optional<Deadline> deadline) {
   struct PingCall {
     std::unique_ptr<grpc::ClientContext> context;

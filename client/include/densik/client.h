@@ -254,6 +254,15 @@ class Client {
                                             const ObstacleMap& map = {},
                                             const SolveSettings& settings = {},
                                             std::optional<Deadline> deadline = std::nullopt);
+  /// Proto in, proto out: no conversion and no map recovery, for callers that keep their own
+  /// messages (the load tester sends prebuilt requests so that it takes little CPU from a
+  /// server on the same machine). The request is shared, not copied.
+  void SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
+                  std::function<void(grpc::Status, const v1::SolveResponse&)> done,
+                  std::optional<Deadline> deadline = std::nullopt);
+  void SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
+                       std::function<void(grpc::Status, const v1::SolveBatchResponse&)> done,
+                       std::optional<Deadline> deadline = std::nullopt);
   void PingAsync(std::function<void(grpc::Status)> done,
                  std::optional<Deadline> deadline = std::nullopt);
   std::future<grpc::Status> PingFuture(std::optional<Deadline> deadline = std::nullopt);
