@@ -55,6 +55,7 @@ struct Config {
   double time_limit_s = 600;
   int64_t max_requests = 50'000'000;
   int bins = 20;
+  int rounds = 10;
   bool quiet = false;
 };
 
@@ -66,7 +67,8 @@ struct PhaseResult {
   std::map<std::string, int64_t> codes;
   double duration_s = 0;
   double rps = 0;
-  LatencySummary latency;  // of OK calls, microseconds
+  LatencySummary latency;     // of OK calls, microseconds
+  double server_mean_us = 0;  // mean time the server reports per OK call (solver, batch wall)
   std::vector<HistogramBin> histogram;
   int64_t targets = 0;  // solved targets (SolveBatch: count * batch size)
   double targets_per_s = 0;
@@ -75,10 +77,15 @@ struct PhaseResult {
 // Collects latencies and status codes from any thread.
 class Recorder {
  public:
-  void Record(grpc::StatusCode code, double latency_us) {
+  /// @param server_us the time the server reports for the call (solver or batch wall time),
+  ///        0 when it reports none.
+  void Record(grpc::StatusCode code, double latency_us, double server_us) {
     std::lock_guard lock(mutex_);
     ++codes_[code];
-    if (code == grpc::StatusCode::OK) latencies_.push_back(latency_us);
+    if (code == grpc::StatusCode::OK) {
+      latencies_.push_back(latency_us);
+      server_us_ += server_us;
+    }
     completed_.fetch_add(1, std::memory_order_relaxed);
     if (code != grpc::StatusCode::OK) errors_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -96,6 +103,7 @@ class Recorder {
     r.rps = duration_s > 0 ? static_cast<double>(r.count) / duration_s : 0;
     std::sort(latencies_.begin(), latencies_.end());
     r.latency = densik::loadtest::Summarize(latencies_);
+    r.server_mean_us = latencies_.empty() ? 0 : server_us_ / static_cast<double>(latencies_.size());
     r.histogram = densik::loadtest::Histogram(latencies_, bins);
     return r;
   }
@@ -104,23 +112,25 @@ class Recorder {
   std::mutex mutex_;
   std::map<grpc::StatusCode, int64_t> codes_;
   std::vector<double> latencies_;
+  double server_us_ = 0;
   std::atomic<int64_t> completed_{0};
   std::atomic<int64_t> errors_{0};
 };
 
 // Starts call `index`; calls `done` once with its status, from any thread.
-using Completion = std::function<void(grpc::StatusCode)>;
+using Completion = std::function<void(grpc::StatusCode, double server_us)>;
 using Issuer = std::function<void(int64_t index, Completion done)>;
 
 double MicrosSince(Clock::time_point t) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t).count();
 }
 
-// Prints a progress line every second while a phase runs longer than two seconds.
+// Prints a progress line every second once a measurement has run for two seconds.
 class Progress {
  public:
-  Progress(const std::string& label, const Recorder& recorder, bool quiet)
-      : label_(label), recorder_(recorder) {
+  using Counter = std::function<int64_t()>;
+  Progress(const std::string& label, Counter completed, Counter errors, bool quiet)
+      : label_(label), completed_(std::move(completed)), errors_(std::move(errors)) {
     if (!quiet) thread_ = std::thread([this] { Run(); });
   }
   ~Progress() {
@@ -136,27 +146,28 @@ class Progress {
  private:
   void Run() {
     const Clock::time_point start = Clock::now();
+    const bool tty = isatty(2);
     int64_t last = 0;
     std::unique_lock lock(mutex_);
     for (int second = 1;; ++second) {
       if (cv_.wait_until(lock, start + std::chrono::seconds(second), [this] { return stop_; })) {
         return;
       }
-      const int64_t done = recorder_.completed();
+      const int64_t done = completed_();
       if (second >= 2) {
-        std::fprintf(stderr, "%s[%s %3d s] %lld calls, %lld/s, %lld errors", isatty(2) ? "\r" : "",
+        std::fprintf(stderr, "%s[%s %3d s] %lld calls, %lld/s, %lld errors%s", tty ? "\r" : "",
                      label_.c_str(), second, static_cast<long long>(done),
-                     static_cast<long long>(done - last),
-                     static_cast<long long>(recorder_.errors()));
-        if (!isatty(2)) std::fprintf(stderr, "\n");
-        printed_ = isatty(2);
+                     static_cast<long long>(done - last), static_cast<long long>(errors_()),
+                     tty ? "" : "\n");
+        printed_ = tty;
       }
       last = done;
     }
   }
 
   std::string label_;
-  const Recorder& recorder_;
+  Counter completed_;
+  Counter errors_;
   std::thread thread_;
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -209,8 +220,8 @@ class ClosedLoop {
       return;
     }
     const Clock::time_point start = Clock::now();
-    issue_(index, [this, start](grpc::StatusCode code) {
-      recorder_.Record(code, MicrosSince(start));
+    issue_(index, [this, start](grpc::StatusCode code, double server_us) {
+      recorder_.Record(code, MicrosSince(start), server_us);
       Step();
     });
   }
@@ -243,8 +254,8 @@ void RunOpenLoop(const Issuer& issue, Limits limits, double rate, int max_in_fli
       cv.wait(lock, [&] { return in_flight < max_in_flight; });
       ++in_flight;
     }
-    issue(i, [&, due](grpc::StatusCode code) {
-      recorder.Record(code, MicrosSince(due));
+    issue(i, [&, due](grpc::StatusCode code, double server_us) {
+      recorder.Record(code, MicrosSince(due), server_us);
       std::lock_guard lock(mutex);
       --in_flight;
       cv.notify_all();
@@ -270,31 +281,63 @@ struct Workload {
   const densik::Pose2& Target(int64_t i) const {
     return targets[static_cast<size_t>(i) % targets.size()];
   }
+
+  // Requests built once, so that the load generator takes little CPU from a server on the same
+  // machine: one Solve per target, and consecutive slices of the targets for SolveBatch.
+  std::vector<std::shared_ptr<const densik::v1::SolveRequest>> solve_requests;
+  std::vector<std::shared_ptr<const densik::v1::SolveBatchRequest>> batch_requests;
+
+  void BuildRequests(const std::string& method) {
+    if (method == "solve") {
+      // An inline grid makes every request as large as the map: keep 64 of them, with targets
+      // spread over the list.
+      const bool inline_grid = !map.free_space() && map.transfer() == densik::MapTransfer::kInline;
+      const size_t n = inline_grid ? std::min<size_t>(targets.size(), 64) : targets.size();
+      for (size_t k = 0; k < n; ++k) {
+        solve_requests.push_back(std::make_shared<const densik::v1::SolveRequest>(
+            densik::MakeSolveRequest(targets[k * targets.size() / n], map, settings)));
+      }
+    }
+    if (method == "batch") {
+      // Enough distinct batches to cover the targets once (at most 64).
+      const size_t n = std::clamp<size_t>(
+          (targets.size() + static_cast<size_t>(batch_size) - 1) / static_cast<size_t>(batch_size),
+          1, 64);
+      for (size_t b = 0; b < n; ++b) {
+        std::vector<densik::Pose2> slice;
+        for (int k = 0; k < batch_size; ++k) {
+          slice.push_back(Target(static_cast<int64_t>(b) * batch_size + k));
+        }
+        batch_requests.push_back(std::make_shared<const densik::v1::SolveBatchRequest>(
+            densik::MakeSolveBatchRequest(slice, map, settings)));
+      }
+    }
+  }
 };
 
 Issuer MakeIssuer(const std::string& method, const Workload& w) {
   if (method == "ping") {
     return [&w](int64_t, Completion done) {
-      w.client->PingAsync([done = std::move(done)](grpc::Status s) { done(s.error_code()); },
+      w.client->PingAsync([done = std::move(done)](grpc::Status s) { done(s.error_code(), 0); },
                           w.Deadline());
     };
   }
   if (method == "solve") {
     return [&w](int64_t i, Completion done) {
       w.client->SolveAsync(
-          w.Target(i), w.map, w.settings,
-          [done = std::move(done)](densik::SolveResult r) { done(r.status.error_code()); },
+          w.solve_requests[static_cast<size_t>(i) % w.solve_requests.size()],
+          [done = std::move(done)](grpc::Status s, const densik::v1::SolveResponse& r) {
+            done(s.error_code(), r.solve_time_us());
+          },
           w.Deadline());
     };
   }
-  // batch: consecutive slices of the target list, wrapping around.
   return [&w](int64_t i, Completion done) {
-    std::vector<densik::Pose2> slice;
-    slice.reserve(static_cast<size_t>(w.batch_size));
-    for (int k = 0; k < w.batch_size; ++k) slice.push_back(w.Target(i * w.batch_size + k));
     w.client->SolveBatchAsync(
-        slice, w.map, w.settings,
-        [done = std::move(done)](densik::BatchResult r) { done(r.status.error_code()); },
+        w.batch_requests[static_cast<size_t>(i) % w.batch_requests.size()],
+        [done = std::move(done)](grpc::Status s, const densik::v1::SolveBatchResponse& r) {
+          done(s.error_code(), r.wall_time_us());
+        },
         w.Deadline());
   };
 }
@@ -324,7 +367,8 @@ void RunStream(const Workload& w, const Config& config, Limits limits, bool open
           due = Clock::now();
         }
         const densik::SolveResult r = session->Solve(w.Target(index));
-        recorder.Record(r.status.error_code(), MicrosSince(due));
+        recorder.Record(r.status.error_code(), MicrosSince(due),
+                        std::chrono::duration<double, std::micro>(r.solution.solve_time).count());
         if (!r.ok()) session = w.client->OpenSession(w.map, w.settings);
       }
       session->Close();
@@ -333,42 +377,74 @@ void RunStream(const Workload& w, const Config& config, Limits limits, bool open
   for (std::thread& t : callers) t.join();
 }
 
-PhaseResult RunPhase(const std::string& method, const Workload& w, const Config& config,
-                     int64_t count, double duration_s, bool show_progress) {
-  Recorder recorder;
+// Runs one slice of a phase into `recorder`: at most `count` calls, none started after
+// `seconds`. Returns its wall time in seconds.
+double RunSlice(const std::string& method, const Workload& w, const Config& config, int64_t count,
+                double seconds, Recorder& recorder) {
   const Clock::time_point start = Clock::now();
-  const double seconds =
-      duration_s > 0 ? std::min(duration_s, config.time_limit_s) : config.time_limit_s;
   const Limits limits{count, start + std::chrono::duration_cast<Clock::duration>(
                                          std::chrono::duration<double>(seconds))};
-  {
-    Progress progress(method, recorder, config.quiet || !show_progress);
-    if (method == "stream") {
-      RunStream(w, config, limits, config.rate > 0, recorder);
-    } else if (config.rate > 0) {
-      RunOpenLoop(MakeIssuer(method, w), limits, config.rate, config.concurrency, recorder);
-    } else {
-      ClosedLoop(MakeIssuer(method, w), limits, recorder).Run(config.concurrency);
-    }
+  if (method == "stream") {
+    RunStream(w, config, limits, config.rate > 0, recorder);
+  } else if (config.rate > 0) {
+    RunOpenLoop(MakeIssuer(method, w), limits, config.rate, config.concurrency, recorder);
+  } else {
+    ClosedLoop(MakeIssuer(method, w), limits, recorder).Run(config.concurrency);
   }
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  PhaseResult r = recorder.Finish(method, elapsed, config.bins);
-  r.targets = method == "batch"  ? (r.count - r.errors) * w.batch_size
-              : method == "ping" ? 0
-                                 : r.count - r.errors;
-  r.targets_per_s = elapsed > 0 ? static_cast<double>(r.targets) / elapsed : 0;
-  return r;
+  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Warm-up (not recorded), then the measured phase.
-PhaseResult Measure(const std::string& method, const Workload& w, const Config& config) {
-  if (config.warmup > 0) {
+// Measures each method (the load and, with --compare-ping, Ping) after its warm-up. With more
+// than one method the measurement alternates between them in --rounds slices, so that both see
+// the same background load on a shared machine.
+std::vector<PhaseResult> Measure(const std::vector<std::string>& methods, const Workload& w,
+                                 const Config& config) {
+  for (const std::string& method : methods) {
+    if (config.warmup <= 0) continue;
     Config warm = config;
     warm.rate = 0;  // warm up as fast as the server allows
-    RunPhase(method, w, warm, config.warmup, 0, false);
+    Recorder discard;
+    RunSlice(method, w, warm, config.warmup, config.time_limit_s, discard);
   }
+  const int rounds = methods.size() > 1 ? config.rounds : 1;
   const int64_t count = config.requests > 0 ? config.requests : config.max_requests;
-  return RunPhase(method, w, config, count, config.duration_s, true);
+  const double seconds = (config.duration_s > 0 ? std::min(config.duration_s, config.time_limit_s)
+                                                : config.time_limit_s) /
+                         rounds;
+  std::vector<Recorder> recorders(methods.size());
+  std::vector<double> elapsed(methods.size(), 0.0);
+  {
+    Progress progress(
+        methods.front(),
+        [&] {
+          int64_t n = 0;
+          for (const Recorder& r : recorders) n += r.completed();
+          return n;
+        },
+        [&] {
+          int64_t n = 0;
+          for (const Recorder& r : recorders) n += r.errors();
+          return n;
+        },
+        config.quiet);
+    for (int round = 0; round < rounds; ++round) {
+      // Requests split evenly, the remainder to the first rounds.
+      const int64_t slice = count / rounds + (round < count % rounds ? 1 : 0);
+      for (size_t m = 0; m < methods.size(); ++m) {
+        elapsed[m] += RunSlice(methods[m], w, config, slice, seconds, recorders[m]);
+      }
+    }
+  }
+  std::vector<PhaseResult> results;
+  for (size_t m = 0; m < methods.size(); ++m) {
+    PhaseResult r = recorders[m].Finish(methods[m], elapsed[m], config.bins);
+    r.targets = methods[m] == "batch"  ? (r.count - r.errors) * w.batch_size
+                : methods[m] == "ping" ? 0
+                                       : r.count - r.errors;
+    r.targets_per_s = elapsed[m] > 0 ? static_cast<double>(r.targets) / elapsed[m] : 0;
+    results.push_back(std::move(r));
+  }
+  return results;
 }
 
 json SummaryJson(const LatencySummary& s) {
@@ -390,6 +466,7 @@ json PhaseJson(const PhaseResult& r) {
               {"latency_us", SummaryJson(r.latency)},
               {"histogram", histogram}};
   if (r.method != "ping") {
+    out["server_mean_us"] = r.server_mean_us;
     out["targets"] = r.targets;
     out["targets_per_s"] = r.targets_per_s;
   }
@@ -408,6 +485,10 @@ void PrintPhase(const PhaseResult& r, const std::string& title) {
   std::printf(
       "  Latency (us): min %.1f  mean %.1f  p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n",
       s.min, s.mean, s.p50, s.p90, s.p99, s.p999, s.max);
+  if (r.method != "ping") {
+    std::printf("  Server time:  %.1f us per call (%s)\n", r.server_mean_us,
+                r.method == "batch" ? "batch wall time" : "solver");
+  }
   std::printf("  Histogram (us, upper edge):\n");
   size_t peak = 1;
   for (const HistogramBin& b : r.histogram) peak = std::max(peak, b.count);
@@ -542,6 +623,10 @@ int main(int argc, char** argv) {
   app.add_option("--svg", config.svg_file, "write the latency histogram(s) as SVG");
   app.add_flag("--compare-ping", config.compare_ping,
                "measure Ping the same way in the same run and report the ratios");
+  app.add_option("--rounds", config.rounds,
+                 "with --compare-ping: alternate between the method and Ping in this many slices")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", config.quiet, "no progress line");
   try {
     app.parse(argc, argv);
@@ -582,6 +667,8 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  w.BuildRequests(config.method);
+
   // Fail early and clearly when there is no server, and register the map so that no measured
   // call pays for the upload.
   const densik::Deadline ready = std::chrono::system_clock::now() +
@@ -603,9 +690,12 @@ int main(int argc, char** argv) {
       config.rate > 0 ? "open loop at " + std::to_string(config.rate) + " calls/s, at most " +
                             std::to_string(config.concurrency) + " in flight"
                       : "closed loop, " + std::to_string(config.concurrency) + " in flight";
-  const PhaseResult main_phase = Measure(config.method, w, config);
+  std::vector<std::string> methods{config.method};
+  if (config.compare_ping && config.method != "ping") methods.push_back("ping");
+  std::vector<PhaseResult> phases = Measure(methods, w, config);
+  const PhaseResult main_phase = phases[0];
   std::optional<PhaseResult> ping;
-  if (config.compare_ping && config.method != "ping") ping = Measure("ping", w, config);
+  if (phases.size() > 1) ping = phases[1];
 
   PrintPhase(main_phase, "Summary: " + config.method + " on " + config.server + " (" + loop + ")");
   json out = PhaseJson(main_phase);
@@ -614,13 +704,15 @@ int main(int argc, char** argv) {
   out["rate"] = config.rate;
   out["loop"] = config.rate > 0 ? "open" : "closed";
   out["warmup"] = config.warmup;
+  if (ping) out["rounds"] = config.rounds;
   if (config.method == "batch") out["batch_size"] = config.batch_size;
   if (grid) {
     out["map_id"] = w.map.id();
     out["map_transfer"] = w.map.transfer() == densik::MapTransfer::kById ? "map_id" : "inline";
   }
   if (ping) {
-    PrintPhase(*ping, "Ping, same run, same load");
+    PrintPhase(*ping, "Ping, same run, same load (alternating in " + std::to_string(config.rounds) +
+                          " rounds)");
     auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
     const json ratios = {{"p50", ratio(main_phase.latency.p50, ping->latency.p50)},
                          {"p90", ratio(main_phase.latency.p90, ping->latency.p90)},
