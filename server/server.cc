@@ -68,15 +68,20 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
           .With({});
   Gauge& map_capacity =
       metrics_->AddGauge("densik_map_cache_capacity_bytes", "Bound of the map cache").With({});
-  Gauge& evictions =
-      metrics_->AddGauge("densik_map_cache_evictions", "Maps evicted since start").With({});
+  Counter& evictions =
+      metrics_->AddCounter("densik_map_cache_evictions_total", "Maps evicted from the map cache")
+          .With({});
+  Gauge& inflight =
+      metrics_->AddGauge("densik_inflight_calls", "Calls in progress (a stream counts once)")
+          .With({});
   metrics_->AddCollector(
-      [this, &serving, &density_bytes, &maps, &map_bytes, &map_capacity, &evictions] {
+      [this, &inflight, &serving, &density_bytes, &maps, &map_bytes, &map_capacity, &evictions] {
+        inflight.Set(service_metrics_->inflight());
         const MapRegistry::Stats stats = engine_->maps().stats();
         maps.Set(static_cast<double>(stats.maps));
         map_bytes.Set(static_cast<double>(stats.bytes));
         map_capacity.Set(static_cast<double>(stats.capacity_bytes));
-        evictions.Set(static_cast<double>(stats.evictions));
+        evictions.Increment(stats.evictions - evictions.value());  // mirrors the registry's count
         const Catalog* catalog = engine_->catalog();
         serving.Set(catalog != nullptr ? 1.0 : 0.0);
         if (catalog != nullptr) {
@@ -107,6 +112,8 @@ void Server::Start() {
     metrics_http_ = std::make_unique<MetricsHttpServer>(*metrics_, config_.metrics_listen);
   }
 }
+
+int Server::inflight_calls() const { return service_metrics_->inflight(); }
 
 int Server::metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
 
@@ -161,7 +168,14 @@ void Server::Shutdown(std::chrono::milliseconds drain) {
   shut_down_ = true;
   health_->Shutdown();
   if (grpc_server_) {
-    grpc_server_->Shutdown(std::chrono::system_clock::now() + drain);
+    // Refuse new calls, let those in flight finish within the deadline (bounded polling),
+    // then stop gRPC, cancelling whatever is left.
+    service_->StartDraining();
+    const auto deadline = std::chrono::steady_clock::now() + drain;
+    while (service_metrics_->inflight() > 0 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    grpc_server_->Shutdown(std::chrono::system_clock::now());
     grpc_server_->Wait();
   }
   engine_->Stop();

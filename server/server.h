@@ -73,6 +73,8 @@ class Server {
   /// The bound metrics port, or 0 without a metrics endpoint.
   int metrics_port() const;
   const std::vector<DensityOrigin>& density_origins() const { return origins_; }
+  /// Calls of densik.v1.InverseKinematics in progress.
+  int inflight_calls() const;
   const ServerConfig& config() const { return config_; }
   Engine& engine() { return *engine_; }
 

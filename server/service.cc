@@ -68,7 +68,10 @@ class BatchReactor final : public grpc::ServerUnaryReactor {
   }
 
   void OnCancel() override { cancelled_.store(true, std::memory_order_relaxed); }
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    metrics_.CallEnded();
+    delete this;
+  }
 
  private:
   void Done(const grpc::Status& status) {
@@ -119,7 +122,10 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
     StartRead(&request_);
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    metrics_.CallEnded();
+    delete this;
+  }
 
  private:
   Engine& engine_;
@@ -127,6 +133,27 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   const std::string peer_;
   v1::SolveRequest request_;
   v1::SolveResponse response_;
+};
+
+// A unary call's reactor that counts the call in flight until gRPC is done with it (the
+// response sent), so that a drain waiting for no call in flight never cuts a response off.
+class UnaryReactor final : public grpc::ServerUnaryReactor {
+ public:
+  explicit UnaryReactor(ServiceMetrics& metrics) : metrics_(metrics) {}
+  void OnDone() override {
+    metrics_.CallEnded();
+    delete this;
+  }
+
+ private:
+  ServiceMetrics& metrics_;
+};
+
+// A stream refused at its start.
+class RejectedStream final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
+ public:
+  explicit RejectedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
 };
 
 }  // namespace
@@ -164,11 +191,31 @@ void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::ti
   }
 }
 
+grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Clock::time_point start,
+                                             const std::string& peer) {
+  // Counted before the check: a drain that has seen no call in flight cannot miss one.
+  metrics_.CallStarted();
+  if (!draining_.load()) return grpc::Status::OK;
+  const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
+  metrics_.Record(method, refused, start, peer);
+  metrics_.CallEnded();
+  return refused;
+}
+
+namespace {
+grpc::ServerUnaryReactor* FinishRejected(grpc::CallbackServerContext* context,
+                                         const grpc::Status& status) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+}  // namespace
+
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
     grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
     const grpc::Status& status) {
   metrics_.Record(method, status, start, context->peer());
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  auto* reactor = new UnaryReactor(metrics_);
   reactor->Finish(status);
   return reactor;
 }
@@ -177,17 +224,27 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
                                                           const v1::SolveRequest* request,
                                                           v1::SolveResponse* response) {
   const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return FinishUnary(context, ServiceMetrics::kSolve, start, engine_.Solve(*request, response));
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackServerContext* context,
                                                                const v1::SolveBatchRequest* request,
                                                                v1::SolveBatchResponse* response) {
+  if (grpc::Status s = Admit(ServiceMetrics::kSolveBatch, Clock::now(), context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return new BatchReactor(engine_, metrics_, context, request, response);
 }
 
 grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsService::SolveStream(
     grpc::CallbackServerContext* context) {
+  if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, Clock::now(), context->peer());
+      !s.ok()) {
+    return new RejectedStream(s);
+  }
   return new StreamReactor(engine_, metrics_, context);
 }
 
@@ -195,6 +252,9 @@ grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(
     grpc::CallbackServerContext* context, const v1::PutObstacleMapRequest* request,
     v1::PutObstacleMapResponse* response) {
   const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kPutObstacleMap, start, context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return FinishUnary(context, ServiceMetrics::kPutObstacleMap, start,
                      engine_.PutObstacleMap(*request, response));
 }
@@ -203,6 +263,9 @@ grpc::ServerUnaryReactor* InverseKinematicsService::GetManipulator(
     grpc::CallbackServerContext* context, const v1::GetManipulatorRequest* request,
     v1::Manipulator* response) {
   const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kGetManipulator, start, context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return FinishUnary(context, ServiceMetrics::kGetManipulator, start,
                      engine_.GetManipulator(*request, response));
 }
@@ -211,6 +274,9 @@ grpc::ServerUnaryReactor* InverseKinematicsService::ListManipulators(
     grpc::CallbackServerContext* context, const v1::ListManipulatorsRequest* /*request*/,
     v1::ListManipulatorsResponse* response) {
   const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kListManipulators, start, context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return FinishUnary(context, ServiceMetrics::kListManipulators, start,
                      engine_.ListManipulators(response));
 }
@@ -219,6 +285,9 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Ping(grpc::CallbackServerCon
                                                          const v1::PingRequest* /*request*/,
                                                          v1::PingResponse* /*response*/) {
   const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kPing, start, context->peer()); !s.ok()) {
+    return FinishRejected(context, s);
+  }
   return FinishUnary(context, ServiceMetrics::kPing, start, grpc::Status::OK);
 }
 

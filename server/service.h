@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <string>
 
@@ -33,15 +34,28 @@ class ServiceMetrics {
   void Record(Method method, const grpc::Status& status,
               std::chrono::steady_clock::time_point start, const std::string& peer);
 
+  /// Calls of this service between their arrival and their end (a stream counts once).
+  /// Sequentially consistent, with the service's draining flag.
+  void CallStarted() { inflight_.fetch_add(1); }
+  void CallEnded() { inflight_.fetch_sub(1); }
+  int inflight() const { return inflight_.load(); }
+
  private:
   Family<Counter>& requests_;
   std::array<Histogram*, kNumMethods> latency_{};
+  std::atomic<int> inflight_{0};
 };
 
 class InverseKinematicsService final : public v1::InverseKinematics::CallbackService {
  public:
   InverseKinematicsService(Engine& engine, ServiceMetrics& metrics)
       : engine_(engine), metrics_(metrics) {}
+
+  /// From now on, new calls are refused with UNAVAILABLE; calls in progress (streams
+  /// included) go on. The first step of a graceful shutdown: gRPC's own Shutdown waits for
+  /// idle client connections to close, not only for calls, so the server drains its calls
+  /// itself and then shuts gRPC down at once.
+  void StartDraining() { draining_.store(true); }
 
   grpc::ServerUnaryReactor* Solve(grpc::CallbackServerContext* context,
                                   const v1::SolveRequest* request,
@@ -71,8 +85,14 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
                                         std::chrono::steady_clock::time_point start,
                                         const grpc::Status& status);
 
+  // Counts the call in flight and returns OK, or UNAVAILABLE while draining (the call is
+  // then finished by the caller and no longer counted).
+  grpc::Status Admit(ServiceMetrics::Method method, std::chrono::steady_clock::time_point start,
+                     const std::string& peer);
+
   Engine& engine_;
   ServiceMetrics& metrics_;
+  std::atomic<bool> draining_{false};
 };
 
 }  // namespace densik::server
