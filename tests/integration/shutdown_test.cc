@@ -113,12 +113,15 @@ void RunBinaryAndSignal(int signal_number) {
   pid_t pid = 0;
   ASSERT_EQ(posix_spawn(&pid, DENSIK_SERVER_BINARY, nullptr, nullptr, argv.data(), environ), 0);
 
-  auto health = grpc::health::v1::Health::NewStub(Connect(free_port));
   bool serving = false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (!serving && std::chrono::steady_clock::now() < give_up) {
+    // A fresh channel per attempt: one that failed to connect before the child listened
+    // waits out its reconnect backoff.
+    auto health = grpc::health::v1::Health::NewStub(Connect(free_port));
     grpc::Status status;
-    serving = HealthStatus(*health, "", &status) == grpc::health::v1::HealthCheckResponse::SERVING;
+    serving =
+        HealthStatus(*health, "", &status, 0.5) == grpc::health::v1::HealthCheckResponse::SERVING;
     if (!serving) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_TRUE(serving);

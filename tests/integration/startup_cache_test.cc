@@ -90,6 +90,7 @@ class CacheTest : public ::testing::Test {
     for (size_t k = 0; k < targets.size(); k += 37) *batch.add_targets() = ToProto(targets[k]);
     v1::SolveBatchResponse response;
     EXPECT_TRUE(stub->SolveBatch(Context().get(), batch, &response).ok());
+    response.clear_wall_time_us();
     for (auto& r : *response.mutable_results()) r.clear_solve_time_us();
     return response;
   }
@@ -127,7 +128,7 @@ TEST_F(CacheTest, RoundTripGivesIdenticalAnswersAndACorruptCacheIsRebuilt) {
     auto s = StartServer(Config());
     EXPECT_TRUE(s->density_origins()[0].from_cache);
     EXPECT_EQ(s->density_origins()[0].cache_status, server::CacheStatus::kLoaded);
-    EXPECT_EQ(Answers(*s).SerializeAsString(), built.SerializeAsString());
+    EXPECT_TRUE(Answers(*s).SerializeAsString() == built.SerializeAsString());
   }
   // Flip one payload byte: the checksum fails, the server rebuilds and rewrites the file.
   std::string corrupt = pristine;
@@ -137,9 +138,9 @@ TEST_F(CacheTest, RoundTripGivesIdenticalAnswersAndACorruptCacheIsRebuilt) {
     auto s = StartServer(Config());
     EXPECT_FALSE(s->density_origins()[0].from_cache);
     EXPECT_EQ(s->density_origins()[0].cache_status, server::CacheStatus::kChecksum);
-    EXPECT_EQ(Answers(*s).SerializeAsString(), built.SerializeAsString());
+    EXPECT_TRUE(Answers(*s).SerializeAsString() == built.SerializeAsString());
   }
-  EXPECT_EQ(Read(CacheFile()), pristine);  // rewritten, and the build is deterministic
+  EXPECT_TRUE(Read(CacheFile()) == pristine);  // rewritten, and the build is deterministic
   {
     auto s = StartServer(Config());
     EXPECT_TRUE(s->density_origins()[0].from_cache);

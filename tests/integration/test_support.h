@@ -51,6 +51,11 @@ inline std::shared_ptr<grpc::Channel> Connect(int port) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(256 << 20);
   args.SetMaxSendMessageSize(256 << 20);
+  // Reconnect quickly to a server that is not listening yet (the default backoff is 1 s+).
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 20);
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 20);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
                                    grpc::InsecureChannelCredentials(), args);
 }
@@ -173,11 +178,12 @@ inline bool SameAnswer(const v1::SolveResponse& a, const v1::SolveResponse& b) {
 
 /// grpc.health.v1.Health/Check of a service ("" = the server).
 inline grpc::health::v1::HealthCheckResponse::ServingStatus HealthStatus(
-    grpc::health::v1::Health::Stub& stub, const std::string& service, grpc::Status* status) {
+    grpc::health::v1::Health::Stub& stub, const std::string& service, grpc::Status* status,
+    double deadline_s = 5.0) {
   grpc::health::v1::HealthCheckRequest request;
   request.set_service(service);
   grpc::health::v1::HealthCheckResponse response;
-  *status = stub.Check(Context(5).get(), request, &response);
+  *status = stub.Check(Context(deadline_s).get(), request, &response);
   return response.status();
 }
 
