@@ -20,4 +20,5 @@ gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
 # densik_client, densik-cli and densik-loadtest against in-process servers.
 if(DENSIK_BUILD_SERVER)
   add_subdirectory(client)
+  add_subdirectory(replicas)
 endif()

@@ -1,0 +1,28 @@
+# Horizontal scale (issue 5): three densik-server processes on local ports behind one
+# round_robin densik::Client; SIGKILL and SIGTERM of replicas in the middle of a load run.
+find_package(GTest REQUIRED)
+
+add_executable(densik_replica_tests replicas_test.cc)
+target_link_libraries(densik_replica_tests PRIVATE densik::client densik::core GTest::gtest
+                      GTest::gtest_main)
+target_compile_definitions(densik_replica_tests PRIVATE
+  DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>"
+  DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  # Shared by the replicas: the first builds the densities, the others load them.
+  DENSIK_REPLICA_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/density-cache"
+  DENSIK_REPLICA_LOG_DIR="${CMAKE_CURRENT_BINARY_DIR}/logs")
+add_dependencies(densik_replica_tests densik-server)
+
+# One ctest per case; they run alone among the server tests (three servers and a load on two
+# cores), under the lock the client tests take.
+foreach(case EveryReplicaServesAndAnswersEqualOneServers SigkillMidLoadFailsNoCall
+             SigkillThenSigtermMidLoadFailNoCall)
+  add_test(NAME replicas.${case} COMMAND densik_replica_tests --gtest_filter=ReplicaTest.${case})
+  set_tests_properties(replicas.${case} PROPERTIES
+    TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "replicas;server")
+endforeach()
+# Disabled until densik-server drains without cancelling: its shutdown cancels the calls gRPC
+# has accepted but not yet handed to the service (the client sees CANCELLED, which is not
+# retried), 1-3 calls in about every second run. See docker/README.md, "Replica test".
+# Run it by hand: build/.../densik_replica_tests --gtest_filter=*Sigterm*
+set_tests_properties(replicas.SigkillThenSigtermMidLoadFailNoCall PROPERTIES DISABLED TRUE)

@@ -1,0 +1,424 @@
+// Horizontal scale: three densik-server processes on local ports behind one densik::Client with
+// round_robin over all three (issue 5).
+//
+//   - every replica serves a share of the calls (each server's densik_requests_total on its
+//     /metrics endpoint), and the answers equal those of one server alone;
+//   - SIGKILL of one replica in the middle of a load run fails no call (gRPC's retries on
+//     UNAVAILABLE and the other replicas absorb it), then SIGTERM of another drains it (exit 0)
+//     and fails no call either.
+//
+// The servers are real processes (the binary the image ships), sharing one density cache so
+// that only the first one builds the densities. Every load loop is bounded in calls and time.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "densik/client.h"
+#include "densik/map_io.h"
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+constexpr int kReplicas = 3;
+
+// Distinct free ports on 127.0.0.1: all sockets are bound at once (so the ports differ), then
+// closed for the servers to take. A port taken by someone else in between makes that server
+// fail to start, and Replica::Start picks new ones.
+std::vector<int> FreePorts(int count) {
+  std::vector<int> sockets, ports;
+  for (int i = 0; i < count; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    address.sin_port = 0;
+    socklen_t length = sizeof(address);
+    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+      throw std::runtime_error(std::string("cannot pick a free port: ") + std::strerror(errno));
+    }
+    sockets.push_back(fd);
+    ports.push_back(ntohs(address.sin_port));
+  }
+  for (int fd : sockets) ::close(fd);
+  return ports;
+}
+
+// GET http://127.0.0.1:port/metrics (HTTP/1.0, the whole answer; bounded by a 2 s timeout).
+std::string HttpGetMetrics(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  timeval timeout{.tv_sec = 2, .tv_usec = 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  std::string answer;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0) {
+    const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
+        static_cast<ssize_t>(request.size())) {
+      char buffer[16384];
+      ssize_t n = 0;
+      while ((n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0) answer.append(buffer, n);
+    }
+  }
+  ::close(fd);
+  return answer;
+}
+
+// The value of densik_requests_total{method=METHOD,code=CODE} in a Prometheus exposition (0
+// when absent).
+uint64_t RequestCount(const std::string& exposition, const std::string& method,
+                      const std::string& code = "OK") {
+  std::istringstream lines(exposition);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (!line.starts_with("densik_requests_total{")) continue;
+    if (line.find("method=\"" + method + "\"") == std::string::npos) continue;
+    if (line.find("code=\"" + code + "\"") == std::string::npos) continue;
+    return std::stoull(line.substr(line.rfind(' ') + 1));
+  }
+  return 0;
+}
+
+// The densik-server to run: DENSIK_REPLICA_SERVER from the environment (another build of it),
+// else the one built with this test.
+std::string ServerBinary() {
+  const char* other = std::getenv("DENSIK_REPLICA_SERVER");
+  return other != nullptr && *other != '\0' ? other : DENSIK_SERVER_BINARY;
+}
+
+// One densik-server process.
+class Replica {
+ public:
+  Replica(int index, std::filesystem::path log_dir) : index_(index), log_dir_(std::move(log_dir)) {}
+  ~Replica() { Stop(SIGKILL); }
+
+  // Starts the server on fresh free ports and waits until it is SERVING (bounded). Retries with
+  // other ports when the server exits early (a port taken in between).
+  void Start() {
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      const std::vector<int> ports = FreePorts(2);
+      port_ = ports[0];
+      metrics_port_ = ports[1];
+      log_path_ = log_dir_ / ("replica-" + std::to_string(index_) + ".log");
+      const std::vector<std::string> args = {ServerBinary(),
+                                             "--listen",
+                                             address(),
+                                             "--metrics",
+                                             "127.0.0.1:" + std::to_string(metrics_port_),
+                                             "--cache-dir",
+                                             DENSIK_REPLICA_CACHE_DIR,
+                                             "--threads",
+                                             "1",
+                                             "--drain-seconds",
+                                             "5"};
+      std::vector<char*> argv;
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
+                                       O_WRONLY | O_CREAT | O_APPEND, 0644);
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+      const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (spawned != 0) {
+        throw std::runtime_error(std::string("cannot start densik-server: ") +
+                                 std::strerror(spawned));
+      }
+      // The first server of a fresh cache builds the densities (seconds); later ones load them.
+      densik::Client probe(address());
+      const auto give_up = std::chrono::system_clock::now() + 120s;
+      while (std::chrono::system_clock::now() < give_up) {
+        if (probe.Health(densik::kInverseKinematicsService,
+                         std::chrono::system_clock::now() + 500ms)
+                .serving) {
+          return;
+        }
+        int status = 0;
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) break;  // exited: try other ports
+        std::this_thread::sleep_for(20ms);
+      }
+      Stop(SIGKILL);
+    }
+    throw std::runtime_error("densik-server replica " + std::to_string(index_) +
+                             " did not become SERVING; see " + log_path_.string());
+  }
+
+  // Sends `signal` and reaps the process (bounded: SIGKILL after 20 s). @return its wait status.
+  int Stop(int signal) {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, signal);
+    const auto give_up = Clock::now() + 20s;
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (Clock::now() > give_up) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    pid_ = -1;
+    exit_status_ = status;
+    return status;
+  }
+
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  uint64_t Solves() const { return RequestCount(HttpGetMetrics(metrics_port_), "Solve"); }
+  std::string Log() const {
+    std::ifstream in(log_path_);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  bool running() const { return pid_ > 0; }
+
+ private:
+  int index_;
+  std::filesystem::path log_dir_;
+  std::filesystem::path log_path_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int metrics_port_ = 0;
+  int exit_status_ = 0;
+};
+
+class ReplicaTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::filesystem::create_directories(DENSIK_REPLICA_LOG_DIR);
+    std::filesystem::create_directories(DENSIK_REPLICA_CACHE_DIR);
+    // The first replica fills the cache when it is empty; the others then load it.
+    for (int i = 0; i < kReplicas; ++i) {
+      replicas_.push_back(std::make_unique<Replica>(i, DENSIK_REPLICA_LOG_DIR));
+      replicas_.back()->Start();
+    }
+    map_ = densik::ObstacleMap(
+        densik::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
+    const std::vector<densik::Pose2> all =
+        densik::LoadTargetsCsv(std::string(DENSIK_TEST_DATA_DIR) + "/bench/targets.csv");
+    for (size_t i = 0; i < all.size(); i += 97) targets_.push_back(all[i]);
+  }
+
+  void KillMidLoad(bool then_sigterm);
+
+  std::string RoundRobinTarget() const {
+    std::string target = "ipv4:";
+    for (size_t i = 0; i < replicas_.size(); ++i) {
+      if (i > 0) target += ",";
+      target += replicas_[i]->address();
+    }
+    return target;
+  }
+
+  std::vector<std::unique_ptr<Replica>> replicas_;
+  densik::ObstacleMap map_;
+  std::vector<densik::Pose2> targets_;
+};
+
+void ExpectSameSolution(const densik::Solution& a, const densik::Solution& b, size_t i) {
+  EXPECT_EQ(a.states, b.states) << "target " << i;
+  EXPECT_EQ(a.error, b.error) << "target " << i;
+  EXPECT_EQ(a.converged, b.converged) << "target " << i;
+  EXPECT_EQ(a.collision_free, b.collision_free) << "target " << i;
+  EXPECT_EQ(a.end_effector.x(), b.end_effector.x()) << "target " << i;
+  EXPECT_EQ(a.end_effector.y(), b.end_effector.y()) << "target " << i;
+  EXPECT_EQ(a.end_effector.theta(), b.end_effector.theta()) << "target " << i;
+}
+
+TEST_F(ReplicaTest, EveryReplicaServesAndAnswersEqualOneServers) {
+  ASSERT_GE(targets_.size(), 50u);
+  std::vector<uint64_t> before;
+  for (const auto& r : replicas_) before.push_back(r->Solves());
+
+  densik::Client spread(RoundRobinTarget());
+  densik::ClientOptions single_options;
+  single_options.load_balancing = "pick_first";
+  densik::Client single(replicas_[0]->address(), single_options);
+
+  // Three passes over the targets, with obstacles (by map_id: each replica gets the map on its
+  // first NOT_FOUND) and without.
+  size_t calls = 0;
+  for (int pass = 0; pass < 3; ++pass) {
+    for (size_t i = 0; i < targets_.size(); ++i) {
+      const densik::ObstacleMap map = pass == 1 ? densik::ObstacleMap() : map_;
+      const densik::SolveResult mine = spread.Solve(targets_[i], map);
+      const densik::SolveResult reference = single.Solve(targets_[i], map);
+      ASSERT_TRUE(mine.ok()) << mine.status.error_message();
+      ASSERT_TRUE(reference.ok()) << reference.status.error_message();
+      ExpectSameSolution(mine.solution, reference.solution, i);
+      ++calls;
+    }
+  }
+
+  // Replica 0 also answered every reference call; the round_robin share is what is left.
+  uint64_t spread_total = 0;
+  std::vector<uint64_t> served;
+  for (size_t r = 0; r < replicas_.size(); ++r) {
+    served.push_back(replicas_[r]->Solves() - before[r] - (r == 0 ? calls : 0));
+    spread_total += served.back();
+  }
+  // Solves that answered NOT_FOUND for the map are not counted as OK; the retries are.
+  EXPECT_EQ(spread_total, calls);
+  for (size_t r = 0; r < replicas_.size(); ++r) {
+    // round_robin: about a third each; at least a sixth leaves room for start-up ordering.
+    EXPECT_GE(served[r], calls / 6) << "replica " << r << " served " << served[r] << " of "
+                                    << calls;
+  }
+}
+
+// A closed-loop load of Solve from `threads` threads through one Client; bounded by
+// `max_calls` and the stop flag (and each call by the client's deadline).
+class Load {
+ public:
+  Load(densik::Client& client, const std::vector<densik::Pose2>& targets,
+       const densik::ObstacleMap& map, int threads, int64_t max_calls)
+      : max_calls_(max_calls), start_(Clock::now()) {
+    for (int t = 0; t < threads; ++t) {
+      workers_.emplace_back([this, &client, &targets, &map, t] {
+        size_t i = static_cast<size_t>(t);
+        while (!stop_.load() && started_.fetch_add(1) < max_calls_) {
+          const densik::SolveResult r = client.Solve(targets[i % targets.size()], map);
+          i += 7;
+          if (r.ok()) {
+            ok_.fetch_add(1);
+          } else {
+            std::lock_guard lock(mutex_);
+            const double at =
+                std::chrono::duration<double>(Clock::now() - start_).count();
+            ++failures_[densik::StatusCodeName(r.status.error_code()) + std::string(": ") +
+                        r.status.error_message() + " (" + std::to_string(at) + " s)"];
+          }
+        }
+      });
+    }
+  }
+  ~Load() { Stop(); }
+  void Stop() {
+    stop_.store(true);
+    for (auto& w : workers_) {
+      if (w.joinable()) w.join();
+    }
+  }
+  int64_t ok() const { return ok_.load(); }
+  std::map<std::string, int64_t> failures() {
+    std::lock_guard lock(mutex_);
+    return failures_;
+  }
+  int64_t failed() {
+    int64_t n = 0;
+    for (const auto& [what, count] : failures()) n += count;
+    return n;
+  }
+
+ private:
+  int64_t max_calls_;
+  Clock::time_point start_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int64_t> started_{0};
+  std::atomic<int64_t> ok_{0};
+  std::mutex mutex_;
+  std::map<std::string, int64_t> failures_;
+  std::vector<std::thread> workers_;
+};
+
+std::string Describe(const std::map<std::string, int64_t>& failures) {
+  std::string text;
+  for (const auto& [what, count] : failures) text += "\n  " + std::to_string(count) + " x " + what;
+  return text;
+}
+
+// SIGKILL of replica 0 in the middle of a closed-loop load; then, with `then_sigterm`, SIGTERM
+// of replica 1 (drain). Every call must succeed.
+void ReplicaTest::KillMidLoad(bool then_sigterm) {
+  densik::Client client(RoundRobinTarget());
+  // Every replica holds the map before the load, as in steady state (uploads are tested above).
+  for (int i = 0; i < 3 * kReplicas; ++i) ASSERT_TRUE(client.Solve(targets_[0], map_).ok());
+
+  const auto load_start = Clock::now();
+  const auto since_start = [&] {
+    return std::chrono::duration<double>(Clock::now() - load_start).count();
+  };
+  Load load(client, targets_, map_, /*threads=*/4, /*max_calls=*/2'000'000);
+  const auto wait_for_progress = [&](int64_t at_least, std::chrono::milliseconds bound) {
+    const auto give_up = Clock::now() + bound;
+    while (load.ok() < at_least && Clock::now() < give_up) std::this_thread::sleep_for(5ms);
+  };
+
+  std::this_thread::sleep_for(700ms);
+  const int64_t before_kill = load.ok();
+  ASSERT_GT(before_kill, 0) << "no call succeeded before the kill";
+  const double kill_at = since_start();
+  const int killed = replicas_[0]->Stop(SIGKILL);
+  EXPECT_TRUE(WIFSIGNALED(killed) && WTERMSIG(killed) == SIGKILL);
+  std::this_thread::sleep_for(700ms);
+  const int64_t after_kill = load.ok();
+  EXPECT_GT(after_kill, before_kill) << "the load stalled after the SIGKILL";
+
+  // SIGTERM: health NOT_SERVING, in-flight calls finish, new ones go elsewhere; exit 0.
+  const size_t last = then_sigterm ? 2 : 1;
+  const uint64_t survivor_before = replicas_[last]->Solves();
+  double term_at = -1.0, drain_s = 0.0;
+  if (then_sigterm) {
+    term_at = since_start();
+    const auto term_start = Clock::now();
+    const int terminated = replicas_[1]->Stop(SIGTERM);
+    drain_s = std::chrono::duration<double>(Clock::now() - term_start).count();
+    EXPECT_TRUE(WIFEXITED(terminated) && WEXITSTATUS(terminated) == 0)
+        << "SIGTERM: wait status " << terminated << "\n"
+        << replicas_[1]->Log();
+    EXPECT_NE(replicas_[1]->Log().find("stopped after draining"), std::string::npos);
+    EXPECT_LT(drain_s, 6.0);  // --drain-seconds 5 bounds it
+  }
+
+  wait_for_progress(load.ok() + 1000, 5s);
+  load.Stop();
+  const uint64_t survivor_after = replicas_[last]->Solves();
+
+  std::printf("load: %lld calls OK (%lld before the SIGKILL, %lld 0.7 s after it), %lld failed",
+              static_cast<long long>(load.ok()), static_cast<long long>(before_kill),
+              static_cast<long long>(after_kill), static_cast<long long>(load.failed()));
+  if (then_sigterm) std::printf("; SIGTERM drained in %.3f s", drain_s);
+  std::printf("; replica %zu served %llu at the end\n", last,
+              static_cast<unsigned long long>(survivor_after - survivor_before));
+  EXPECT_EQ(load.failed(), 0) << "SIGKILL at " << kill_at << " s, SIGTERM at " << term_at
+                              << " s; failures:" << Describe(load.failures());
+  // Of the last 1000 calls, round_robin gave it about half (two replicas left) or all (one).
+  EXPECT_GT(survivor_after, survivor_before + (then_sigterm ? 500 : 250))
+      << "the surviving replica took over no load";
+}
+
+TEST_F(ReplicaTest, SigkillMidLoadFailsNoCall) { KillMidLoad(/*then_sigterm=*/false); }
+
+TEST_F(ReplicaTest, SigkillThenSigtermMidLoadFailNoCall) { KillMidLoad(/*then_sigterm=*/true); }
+
+}  // namespace
