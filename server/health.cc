@@ -98,6 +98,11 @@ void HealthService::Shutdown() {
   for (Watcher* w : watchers_) w->Notify(StatusLocked(w->name()), true);
 }
 
+size_t HealthService::active_watches() {
+  std::lock_guard lock(mutex_);
+  return watchers_.size();
+}
+
 grpc::ServerUnaryReactor* HealthService::Check(grpc::CallbackServerContext* context,
                                                const HealthCheckRequest* request,
                                                HealthCheckResponse* response) {

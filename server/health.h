@@ -25,6 +25,8 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   void SetServing(bool serving);
   /// NOT_SERVING for good; ends every Watch stream (after it has seen NOT_SERVING).
   void Shutdown();
+  /// Watch streams not yet done (a drain waits for them to end).
+  size_t active_watches();
 
   grpc::ServerUnaryReactor* Check(grpc::CallbackServerContext* context,
                                   const grpc::health::v1::HealthCheckRequest* request,

@@ -141,26 +141,30 @@ void Server::LoadDensities() {
                      CacheStatusName(cached.status), cached.detail);
       }
     }
-    if (!densities) {
-      densities = SectionDensities::Build(manipulator, spec, build);
-      if (!config_.cache_dir.empty()) {
-        try {
-          StoreDensityCache(config_.cache_dir, manipulator, *densities);
-          spdlog::info("density cache for {} written to {}", manipulator.name(),
-                       DensityCachePath(config_.cache_dir, manipulator).string());
-        } catch (const std::exception& e) {
-          spdlog::warn("density cache for {} not written: {}", manipulator.name(), e.what());
-        }
-      }
-    }
+    if (!densities) densities = SectionDensities::Build(manipulator, spec, build);
     origin.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     origin.bytes = densities->memory_bytes();
     origins_.push_back(origin);
     catalog->Add(std::make_unique<LoadedManipulator>(manipulator, std::move(*densities)));
   }
+  const Catalog* published = catalog.get();
   engine_->Publish(std::move(catalog));
   health_->SetServing(true);
+  // Caches are written once the server is SERVING, so that writing (and fsync) never delays
+  // start-up; a failure only costs the next start a rebuild.
+  if (config_.cache_dir.empty()) return;
+  for (size_t k = 0; k < origins_.size(); ++k) {
+    if (origins_[k].from_cache) continue;
+    const LoadedManipulator& m = *published->manipulators()[k];
+    try {
+      StoreDensityCache(config_.cache_dir, m.manipulator, m.densities);
+      spdlog::info("density cache for {} written to {}", m.manipulator.name(),
+                   DensityCachePath(config_.cache_dir, m.manipulator).string());
+    } catch (const std::exception& e) {
+      spdlog::warn("density cache for {} not written: {}", m.manipulator.name(), e.what());
+    }
+  }
 }
 
 void Server::Shutdown(std::chrono::milliseconds drain) {
@@ -172,10 +176,17 @@ void Server::Shutdown(std::chrono::milliseconds drain) {
     // then stop gRPC, cancelling whatever is left.
     service_->StartDraining();
     const auto deadline = std::chrono::steady_clock::now() + drain;
-    while (service_metrics_->inflight() > 0 && std::chrono::steady_clock::now() < deadline) {
+    while ((service_metrics_->inflight() > 0 || health_->active_watches() > 0) &&
+           std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    grpc_server_->Shutdown(std::chrono::system_clock::now());
+    // A short grace for calls that arrive in between: they are refused with UNAVAILABLE
+    // rather than cancelled. Idle connections hold gRPC's shutdown up for this long at most.
+    const auto grace = std::min<std::chrono::steady_clock::duration>(
+        std::chrono::milliseconds(200),
+        std::max<std::chrono::steady_clock::duration>(deadline - std::chrono::steady_clock::now(),
+                                                      std::chrono::steady_clock::duration(0)));
+    grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
     grpc_server_->Wait();
   }
   engine_->Stop();

@@ -65,7 +65,8 @@ class Server {
   /// Listens, with every service answering (health NOT_SERVING, solves UNAVAILABLE).
   /// @throws std::runtime_error when an address cannot be bound.
   void Start();
-  /// Builds or loads the densities of every manipulator, then turns health to SERVING.
+  /// Builds or loads the densities of every manipulator, turns health to SERVING, then writes
+  /// the cache files of the densities it built (with a cache folder).
   void LoadDensities();
 
   /// The bound gRPC port (after Start).

@@ -152,8 +152,16 @@ class UnaryReactor final : public grpc::ServerUnaryReactor {
 // A stream refused at its start.
 class RejectedStream final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
  public:
-  explicit RejectedStream(const grpc::Status& status) { Finish(status); }
-  void OnDone() override { delete this; }
+  RejectedStream(ServiceMetrics& metrics, const grpc::Status& status) : metrics_(metrics) {
+    Finish(status);
+  }
+  void OnDone() override {
+    metrics_.CallEnded();
+    delete this;
+  }
+
+ private:
+  ServiceMetrics& metrics_;
 };
 
 }  // namespace
@@ -194,22 +202,20 @@ void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::ti
 grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Clock::time_point start,
                                              const std::string& peer) {
   // Counted before the check: a drain that has seen no call in flight cannot miss one.
+  // A refused call stays counted until its UNAVAILABLE has been sent (the reactors' OnDone),
+  // so that stopping gRPC does not turn it into CANCELLED, which clients do not retry.
   metrics_.CallStarted();
   if (!draining_.load()) return grpc::Status::OK;
   const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
   metrics_.Record(method, refused, start, peer);
-  metrics_.CallEnded();
   return refused;
 }
 
-namespace {
-grpc::ServerUnaryReactor* FinishRejected(grpc::CallbackServerContext* context,
-                                         const grpc::Status& status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(const grpc::Status& status) {
+  auto* reactor = new UnaryReactor(metrics_);
   reactor->Finish(status);
   return reactor;
 }
-}  // namespace
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
     grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
@@ -225,7 +231,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
                                                           v1::SolveResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return FinishUnary(context, ServiceMetrics::kSolve, start, engine_.Solve(*request, response));
 }
@@ -234,7 +240,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackSer
                                                                const v1::SolveBatchRequest* request,
                                                                v1::SolveBatchResponse* response) {
   if (grpc::Status s = Admit(ServiceMetrics::kSolveBatch, Clock::now(), context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return new BatchReactor(engine_, metrics_, context, request, response);
 }
@@ -243,7 +249,7 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsS
     grpc::CallbackServerContext* context) {
   if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, Clock::now(), context->peer());
       !s.ok()) {
-    return new RejectedStream(s);
+    return new RejectedStream(metrics_, s);
   }
   return new StreamReactor(engine_, metrics_, context);
 }
@@ -253,7 +259,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(
     v1::PutObstacleMapResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kPutObstacleMap, start, context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return FinishUnary(context, ServiceMetrics::kPutObstacleMap, start,
                      engine_.PutObstacleMap(*request, response));
@@ -264,7 +270,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::GetManipulator(
     v1::Manipulator* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kGetManipulator, start, context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return FinishUnary(context, ServiceMetrics::kGetManipulator, start,
                      engine_.GetManipulator(*request, response));
@@ -275,7 +281,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::ListManipulators(
     v1::ListManipulatorsResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kListManipulators, start, context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return FinishUnary(context, ServiceMetrics::kListManipulators, start,
                      engine_.ListManipulators(response));
@@ -286,7 +292,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Ping(grpc::CallbackServerCon
                                                          v1::PingResponse* /*response*/) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kPing, start, context->peer()); !s.ok()) {
-    return FinishRejected(context, s);
+    return FinishRejected(s);
   }
   return FinishUnary(context, ServiceMetrics::kPing, start, grpc::Status::OK);
 }

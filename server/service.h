@@ -85,10 +85,12 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
                                         std::chrono::steady_clock::time_point start,
                                         const grpc::Status& status);
 
-  // Counts the call in flight and returns OK, or UNAVAILABLE while draining (the call is
-  // then finished by the caller and no longer counted).
+  // Counts the call in flight and returns OK, or UNAVAILABLE while draining (the caller then
+  // answers it with FinishRejected, which ends the count once the answer is sent).
   grpc::Status Admit(ServiceMetrics::Method method, std::chrono::steady_clock::time_point start,
                      const std::string& peer);
+
+  grpc::ServerUnaryReactor* FinishRejected(const grpc::Status& status);
 
   Engine& engine_;
   ServiceMetrics& metrics_;
