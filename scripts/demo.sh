@@ -1,22 +1,59 @@
 #!/usr/bin/env bash
-# The main job: builds densik and runs the paper's experiment (Table 1) with densik-sim on the
-# benchmark shipped in tests/data/bench (five circle-field maps, 8,400 targets).
-# Writes build/demo/table1.json and build/demo/fig6.svg.
+# The main job: builds densik and runs the paper's experiment (Table 1) on the benchmark shipped
+# in tests/data/bench (five circle-field maps, 8,400 targets), first in-process with densik-sim,
+# then through densik-server over gRPC: the server starts on a free local port, the script waits
+# for health SERVING, densik-bench-client sends every (map, target) pair through Solve by map_id
+# (checking every answer against the core solver in-process), and the server is stopped by its
+# PID with SIGTERM and must exit 0.
+# Writes build/demo/table1.json, build/demo/fig6.svg, build/demo/server.json and
+# build/demo/server.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash scripts/install-deps.sh
 
 BUILD_DIR=${BUILD_DIR:-build/release}
+JOBS=${JOBS:-$(nproc)}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_BUILD_TESTS=OFF > /dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target densik-sim
+cmake --build "$BUILD_DIR" -j "$JOBS" \
+  --target densik-sim densik-server densik-health-probe densik-bench-client
 
 OUT=build/demo
 mkdir -p "$OUT"
+MAPS=(tests/data/bench/map_100{0,1,2,3,4}.yaml)
+TARGETS=tests/data/bench/targets.csv
+
+echo "== in-process: densik-sim"
 "$BUILD_DIR/benchmarks/densik-sim" \
-  --maps tests/data/bench/map_100{0,1,2,3,4}.yaml \
-  --targets tests/data/bench/targets.csv \
-  --variants NONE,A,AB,ABC \
+  --maps "${MAPS[@]}" --targets "$TARGETS" --variants NONE,A,AB,ABC \
   --json "$OUT/table1.json" --svg "$OUT/fig6.svg"
+
 echo
-echo "demo: figures in $OUT/table1.json, configurations drawn in $OUT/fig6.svg"
+echo "== over gRPC: densik-server + densik-bench-client"
+# A free port on the loopback interface (the kernel picks it; released just before use).
+PORT=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+ADDR=127.0.0.1:$PORT
+"$BUILD_DIR/server/densik-server" --listen "$ADDR" --metrics "" --cache-dir "$OUT/cache" \
+  > "$OUT/server.log" 2>&1 &
+SERVER_PID=$!
+# Never leave the server behind: on any exit, stop it by its PID if it still runs.
+trap 'kill -TERM "$SERVER_PID" 2>/dev/null || true' EXIT
+
+"$BUILD_DIR/server/densik-health-probe" --server "$ADDR" --timeout 30
+grep -m1 'SERVING on port' "$OUT/server.log" | sed 's/^.*\] //'
+"$BUILD_DIR/server/densik-bench-client" --server "$ADDR" \
+  --maps "${MAPS[@]}" --targets "$TARGETS" --variants NONE,A,AB,ABC \
+  --verify --json "$OUT/server.json"
+
+kill -TERM "$SERVER_PID"
+status=0
+wait "$SERVER_PID" || status=$?
+trap - EXIT
+tail -n 2 "$OUT/server.log" | sed 's/^.*\] //'
+if [ "$status" -ne 0 ]; then
+  echo "demo: densik-server exited with status $status" >&2
+  exit 1
+fi
+echo
+echo "demo: figures in $OUT/table1.json (in-process) and $OUT/server.json (over gRPC),"
+echo "      configurations drawn in $OUT/fig6.svg, server log in $OUT/server.log"
