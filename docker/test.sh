@@ -1,0 +1,147 @@
+#!/usr/bin/env bash
+# The container check: builds docker/Dockerfile with podman, runs the image on a local port,
+# waits for health SERVING, loads it with densik-loadtest for a few seconds, requires zero
+# errors, removes the container.
+#
+# This machine has no Docker engine; podman needs three adjustments (DESIGN.md section 7): a
+# base image made locally with debootstrap and tagged docker.io/library/debian:bookworm (built
+# here when missing, --pull=never), runc as the runtime, and lowered default ulimits, both in
+# docker/containers.conf through CONTAINERS_CONF. The Dockerfile stays a plain one.
+#
+# Usage: docker/test.sh                 (as root; installs podman & co. when missing)
+#   IMAGE=localhost/densik:test  PORT=<free>  LOAD_SECONDS=5  BUILD_JOBS=<cores>
+#   LOADTEST=<a host densik-loadtest> (default: the image's own, in a host-network container)
+#   BASE_ONLY=1: only make sure the base image exists.
+#   KEEP_IMAGE=1: keep the built image (it is kept anyway: a rebuild reuses its layers).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+IMAGE=${IMAGE:-localhost/densik:test}
+BASE_IMAGE=docker.io/library/debian:bookworm
+LOAD_SECONDS=${LOAD_SECONDS:-5}
+NAME=densik-test-$$
+export CONTAINERS_CONF=${CONTAINERS_CONF:-$PWD/docker/containers.conf}
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+t0=$(date +%s.%N)
+elapsed() { printf '%.1f' "$(echo "$(date +%s.%N) - $t0" | bc)"; }
+log() { echo "docker/test.sh [$(elapsed) s] $*"; }
+
+# ---- tools -----------------------------------------------------------------------------------
+PACKAGES=(podman buildah debootstrap runc fuse-overlayfs uidmap slirp4netns
+          containernetworking-plugins bc)
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$pkg")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "docker/test.sh: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+PODMAN="$SUDO podman"
+
+# ---- base image ------------------------------------------------------------------------------
+if ! $PODMAN image exists "$BASE_IMAGE"; then
+  log "no $BASE_IMAGE: debootstrapping one (minbase bookworm)"
+  rootfs=$(mktemp -d /var/tmp/densik-bookworm.XXXXXX)
+  trap '$SUDO rm -rf "$rootfs"' EXIT
+  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources \
+             2>/dev/null | head -1)
+  $SUDO debootstrap --variant=minbase bookworm "$rootfs" "${mirror:-http://deb.debian.org/debian}" \
+    > /tmp/densik-debootstrap.log 2>&1 || { tail -20 /tmp/densik-debootstrap.log; exit 1; }
+  # Like the official image: apt keeps no package caches (its docker-clean setting).
+  printf '%s\n' \
+    'DPkg::Post-Invoke { "rm -f /var/cache/apt/archives/*.deb /var/cache/apt/*.bin || true"; };' \
+    'APT::Update::Post-Invoke { "rm -f /var/cache/apt/archives/*.deb /var/cache/apt/*.bin || true"; };' \
+    'Dir::Cache::pkgcache ""; Dir::Cache::srcpkgcache "";' |
+    $SUDO tee "$rootfs/etc/apt/apt.conf.d/docker-clean" > /dev/null
+  $SUDO rm -rf "$rootfs"/var/cache/apt/archives/*.deb "$rootfs"/var/cache/apt/*.bin \
+    "$rootfs"/var/lib/apt/lists/*
+  $SUDO tar -C "$rootfs" -c . | $PODMAN import - localhost/bookworm-minbase:local
+  $PODMAN tag localhost/bookworm-minbase:local "$BASE_IMAGE"
+  $SUDO rm -rf "$rootfs"
+  trap - EXIT
+  log "base image $BASE_IMAGE ready"
+fi
+if [ "${BASE_ONLY:-0}" = "1" ]; then exit 0; fi
+
+# ---- image -----------------------------------------------------------------------------------
+log "building $IMAGE from docker/Dockerfile"
+build_start=$(date +%s.%N)
+$PODMAN build --pull=never --format docker --build-arg BUILD_JOBS="${BUILD_JOBS:-}" -f docker/Dockerfile -t "$IMAGE" . > /tmp/densik-image-build.log 2>&1 ||
+  { tail -40 /tmp/densik-image-build.log; exit 1; }
+log "image built in $(printf '%.1f' "$(echo "$(date +%s.%N) - $build_start" | bc)") s," \
+    "$($PODMAN image inspect "$IMAGE" --format '{{.Size}}' | awk '{printf "%.1f MB", $1/1e6}')"
+
+# The runtime stage must hold no compiler and no -dev package.
+found=$($PODMAN run --rm --no-healthcheck --entrypoint /bin/sh "$IMAGE" -c \
+  'for t in cc c++ gcc g++ clang cmake ninja make protoc ld; do command -v "$t"; done;
+   dpkg-query -W -f="\${Package}\n" | grep -E -- "-dev(:|$)"; true')
+if [ -n "$found" ]; then
+  echo "$found" >&2
+  echo "docker/test.sh: FAIL: the runtime image holds build tools or -dev packages" >&2
+  exit 1
+fi
+
+# ---- run, health, load -----------------------------------------------------------------------
+if [ -z "${PORT:-}" ]; then
+  PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+fi
+OUT=$(mktemp -d /tmp/densik-container-test.XXXXXX)
+chmod 0777 "$OUT"  # the load test's container runs as the image's non-root user
+cleanup() { $PODMAN rm -f -t 5 "$NAME" > /dev/null 2>&1 || true; rm -rf "$OUT"; }
+trap cleanup EXIT
+# podman runs HEALTHCHECKs from systemd timers, which this machine lacks (it says so on
+# stderr); `podman healthcheck run` runs the image's HEALTHCHECK (densik-cli health) on demand.
+quiet_systemd() { grep -v "systemd connection" >&2 || true; }
+run_start=$(date +%s.%N)
+$PODMAN run -d --name "$NAME" -p "127.0.0.1:$PORT:50051" "$IMAGE" > /dev/null 2> >(quiet_systemd)
+serving=""
+give_up=$(( $(date +%s) + 20 ))
+while [ "$(date +%s)" -lt "$give_up" ]; do
+  if $PODMAN healthcheck run "$NAME" > /dev/null 2>&1; then
+    serving=$(printf '%.2f' "$(echo "$(date +%s.%N) - $run_start" | bc)")
+    break
+  fi
+  sleep 0.05
+done
+if [ -z "$serving" ]; then
+  echo "docker/test.sh: FAIL: the container's HEALTHCHECK did not pass within 20 s" >&2
+  $PODMAN logs "$NAME" | tail -20
+  exit 1
+fi
+log "container healthy (SERVING) $serving s after podman run started (podman's own start-up included)"
+$PODMAN logs "$NAME" 2>&1 | grep -m1 "SERVING on port" || true
+
+# The load through the published port: a host densik-loadtest when given, else the image's own
+# in a second container on the host's network.
+log "densik-loadtest solve, ${LOAD_SECONDS} s, 4 in flight, with Ping"
+if [ -n "${LOADTEST:-}" ]; then
+  "$LOADTEST" --server "127.0.0.1:$PORT" --method solve --concurrency 4 \
+    --duration "$LOAD_SECONDS" --time-limit $((LOAD_SECONDS + 20)) --max-requests 2000000 \
+    --circles 12 --compare-ping --quiet --json "$OUT/load.json"
+else
+  $PODMAN run --rm --no-healthcheck --network host -v "$OUT:/out" --entrypoint densik-loadtest "$IMAGE" \
+    --server "127.0.0.1:$PORT" --method solve --concurrency 4 \
+    --duration "$LOAD_SECONDS" --time-limit $((LOAD_SECONDS + 20)) --max-requests 2000000 \
+    --circles 12 --compare-ping --quiet --json /out/load.json
+fi
+# densik-loadtest exits non-zero on any failed call; check the JSON as well.
+python3 - "$OUT/load.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+bad = r["errors"] + r.get("ping", {}).get("errors", 0)
+print(f"solve: {r['count']} calls, {r['rps']:.0f}/s, p50 {r['latency_us']['p50']:.0f} us, "
+      f"p99 {r['latency_us']['p99']:.0f} us, errors {r['errors']}; codes {r['codes']}")
+sys.exit(1 if bad or r["count"] == 0 else 0)
+PY
+
+log "stopping the container (SIGTERM, drain)"
+$PODMAN stop -t 15 "$NAME" > /dev/null 2> >(quiet_systemd)
+$PODMAN logs "$NAME" 2>&1 | grep -E "draining|stopped after" || true
+cleanup
+trap - EXIT
+log "PASS"
