@@ -1,0 +1,98 @@
+# densik-server replicas. Apply with `kubectl apply -f docker/k8s/` after pushing the image built
+# from docker/Dockerfile (set `image:` below to where it lives).
+#
+# Sizing (measured on the paper-17 image, docker/README.md "Memory"): 39-41 MiB resident once
+# SERVING and after a Solve load, 72-75 MiB at the peak (densities being built or read from the
+# cache). The obstacle-map cache is bounded here to 64 MiB (--map-cache-bytes), and the largest
+# message to 16 MiB, so that the limit below covers densities + maps + a message being parsed.
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: densik
+  labels:
+    app.kubernetes.io/name: densik
+spec:
+  replicas: 3
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: densik
+  strategy:
+    type: RollingUpdate
+    rollingUpdate:
+      maxUnavailable: 0
+      maxSurge: 1
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: densik
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9464"
+        prometheus.io/path: /metrics
+    spec:
+      # More than preStop (3 s) + the server's drain deadline (--drain-seconds 10): SIGTERM drains
+      # in-flight calls before the kubelet's SIGKILL.
+      terminationGracePeriodSeconds: 30
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        seccompProfile:
+          type: RuntimeDefault
+      containers:
+        - name: densik
+          image: densik:0.1.0
+          imagePullPolicy: IfNotPresent
+          # The image's ENTRYPOINT listens on 0.0.0.0:50051 (gRPC) and 0.0.0.0:9464 (metrics)
+          # with the density cache baked in; these flags add to it.
+          args:
+            - --threads=2
+            - --drain-seconds=10
+            - --map-cache-bytes=67108864
+            - --max-message-bytes=16777216
+            - --log-level=info
+          ports:
+            - name: grpc
+              containerPort: 50051
+            - name: metrics
+              containerPort: 9464
+          resources:
+            requests:
+              cpu: "1"
+              memory: 128Mi
+            limits:
+              cpu: "2"
+              memory: 256Mi
+          # Native gRPC probes (Kubernetes >= 1.24) on grpc.health.v1: SERVING only once the
+          # densities are resident, NOT_SERVING as soon as a drain starts.
+          startupProbe:
+            grpc:
+              port: 50051
+              service: densik.v1.InverseKinematics
+            periodSeconds: 1
+            # Loading the baked cache takes well under a second; rebuilding an invalid one a few
+            # seconds on one core.
+            failureThreshold: 30
+          readinessProbe:
+            grpc:
+              port: 50051
+              service: densik.v1.InverseKinematics
+            periodSeconds: 2
+            failureThreshold: 1
+          livenessProbe:
+            grpc:
+              port: 50051
+            periodSeconds: 10
+            timeoutSeconds: 2
+            failureThreshold: 3
+          lifecycle:
+            # Endpoint removal reaches clients' DNS and kube-proxy a moment after SIGTERM would;
+            # wait so that no new connection arrives at a draining server.
+            preStop:
+              exec:
+                command: ["sleep", "3"]
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities:
+              drop: ["ALL"]
