@@ -74,8 +74,7 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   // ObstacleField pads the grid by its widest sector arm on every side: a very fine
   // resolution turns a small grid into a huge padded one.
   const SectorSpec sectors;
-  const double pad =
-      std::max(1.0, std::round(std::max(sectors.b_arm, sectors.c_arm) / grid.resolution()));
+  const double pad = ObstacleField::PadCells(sectors, grid.resolution());
   const double padded = (grid.width() + 2.0 * pad + 2.0) * (grid.height() + 2.0 * pad + 2.0);
   if (padded > static_cast<double>(limits.max_grid_cells)) {
     return grpc::Status(

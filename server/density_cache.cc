@@ -137,12 +137,10 @@ bool SameFunction(const DensityFunction& a, const DensityFunction& b) {
          a.occupied_bins() == b.occupied_bins() && a.codes() == b.codes();
 }
 
-// Rebuilds one density function from its stored codes. The core has no constructor from
-// codes yet, so the codes are decoded to values and passed through FromPlanes, whose encoding
-// gives back the same codes (value / scale is exact for decoded codes); the function checks
-// that it does. `values` is scratch space reused across calls.
+// Rebuilds one density function from its stored codes (DensityFunction::FromCodes validates
+// the parts and takes them as they are).
 std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reader& reader,
-                                              std::vector<double>* values, std::string* error) {
+                                              std::string* error) {
   int32_t min_ix, min_iy, size_x, size_y;
   double scale;
   uint32_t num_bins, zero;
@@ -151,9 +149,7 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
     *error = "payload ends inside a function header";
     return std::nullopt;
   }
-  if (size_x < 0 || size_y < 0 || zero != 0 ||
-      num_bins > static_cast<uint32_t>(spec.orientation_bins) || !(scale >= 0.0) ||
-      !std::isfinite(scale)) {
+  if (zero != 0 || num_bins > static_cast<uint32_t>(spec.orientation_bins)) {
     *error = "bad function header";
     return std::nullopt;
   }
@@ -165,40 +161,16 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
     *error = "payload ends inside a function";
     return std::nullopt;
   }
-  const uint64_t plane = uint64_t(size_x) * uint64_t(size_y);
-  const bool empty = num_bins == 0;
-  if ((empty && num_codes != 0) || (!empty && num_codes != plane * num_bins + 1) ||
-      !std::is_sorted(bins.begin(), bins.end()) ||
-      std::adjacent_find(bins.begin(), bins.end()) != bins.end() ||
-      (!bins.empty() && (bins.front() < 0 || bins.back() >= spec.orientation_bins))) {
-    *error = "function sizes disagree";
+  std::vector<uint16_t> codes(static_cast<size_t>(num_codes));
+  std::memcpy(codes.data(), code_bytes, codes.size() * sizeof(uint16_t));
+  try {
+    return DensityFunction::FromCodes(spec, min_ix, min_iy, size_x, size_y,
+                                      std::vector<int>(bins.begin(), bins.end()), scale,
+                                      std::move(codes));
+  } catch (const std::invalid_argument& e) {
+    *error = std::string("function parts disagree: ") + e.what();
     return std::nullopt;
   }
-  values->resize(static_cast<size_t>(plane * num_bins));
-  std::vector<const double*> planes(static_cast<size_t>(spec.orientation_bins), nullptr);
-  for (size_t p = 0; p < bins.size(); ++p) {
-    double* out = values->data() + p * plane;
-    const char* in = code_bytes + p * plane * sizeof(uint16_t);
-    for (uint64_t k = 0; k < plane; ++k) {
-      uint16_t code;
-      std::memcpy(&code, in + k * sizeof(uint16_t), sizeof(code));
-      out[k] = DecodeDensity(code, scale);
-    }
-    planes[static_cast<size_t>(bins[p])] = out;
-  }
-  DensityFunction f = DensityFunction::FromPlanes(spec, min_ix, min_iy, size_x, size_y, planes);
-  if (empty) return f;
-  const bool same =
-      f.min_ix() == min_ix && f.min_iy() == min_iy && f.size_x() == size_x &&
-      f.size_y() == size_y && f.scale() == scale &&
-      std::equal(f.occupied_bins().begin(), f.occupied_bins().end(), bins.begin(), bins.end()) &&
-      f.codes().size() == num_codes &&
-      std::memcmp(f.codes().data(), code_bytes, num_codes * sizeof(uint16_t)) == 0;
-  if (!same) {
-    *error = "stored codes do not round-trip";
-    return std::nullopt;
-  }
-  return f;
 }
 
 std::string SanitizedName(const std::string& name) {
@@ -316,6 +288,7 @@ Digest DensityConfigDigest(const Manipulator& manipulator, const DensityGridSpec
   sha.Update(std::string_view("densik density cache\n"));
   HashValue(sha, kFormatVersion);
   HashString(sha, DENSIK_VERSION);
+  HashValue(sha, static_cast<int64_t>(kDensityBuildVersion));
   HashString(sha, manipulator.name());
   HashPose(sha, manipulator.base());
   HashValue(sha, static_cast<uint64_t>(manipulator.num_modules()));
@@ -375,10 +348,9 @@ CacheLoadResult LoadDensityCache(const std::filesystem::path& dir, const Manipul
   Reader reader(payload);
   std::vector<DensityFunction> functions;
   functions.reserve(header.num_functions);
-  std::vector<double> scratch;
   for (uint32_t i = 0; i < header.num_functions; ++i) {
     std::string error;
-    std::optional<DensityFunction> f = DecodeFunction(spec, reader, &scratch, &error);
+    std::optional<DensityFunction> f = DecodeFunction(spec, reader, &error);
     if (!f) {
       return Fail(CacheStatus::kCorrupt,
                   path.string() + ": section " + std::to_string(i) + ": " + error);

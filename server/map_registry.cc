@@ -1,64 +1,14 @@
 #include "map_registry.h"
 
 #include <algorithm>
-#include <bit>
-#include <cmath>
 #include <cstring>
 
 namespace densik::server {
 
-namespace {
-
-constexpr std::string_view kGridDigestTag = "densik.v1.OccupancyGrid\n";
-
-template <typename T>
-void AppendLittleEndian(Sha256& sha, T value) {
-  static_assert(std::endian::native == std::endian::little, "big-endian hosts need a swap here");
-  uint8_t bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  sha.Update(std::span<const uint8_t>(bytes, sizeof(T)));
-}
-
-void AppendDouble(Sha256& sha, double value) {
-  AppendLittleEndian(sha, value == 0.0 ? 0.0 : value);  // -0 and +0 are the same grid
-}
-
-// Mirrors ObstacleField's arm rounding: a whole number of cells, at least one.
-int ArmCells(double arm, double resolution) {
-  return std::max(1, static_cast<int>(std::lround(arm / resolution)));
-}
-
-}  // namespace
-
 Digest GridDigest(const OccupancyGrid& grid) {
   Sha256 sha;
-  sha.Update(kGridDigestTag);
-  AppendDouble(sha, grid.origin().x());
-  AppendDouble(sha, grid.origin().y());
-  AppendDouble(sha, grid.resolution());
-  AppendLittleEndian(sha, static_cast<uint32_t>(grid.width()));
-  AppendLittleEndian(sha, static_cast<uint32_t>(grid.height()));
-  sha.Update(grid.cells());  // already normalized to 0/1
+  sha.Update(CanonicalGridBytes(grid));
   return sha.Final();
-}
-
-size_t EstimateObstacleFieldBytes(const OccupancyGrid& grid, const Manipulator& manipulator) {
-  const SectorSpec spec;
-  const int pad =
-      std::max(ArmCells(spec.b_arm, grid.resolution()), ArmCells(spec.c_arm, grid.resolution()));
-  const size_t padded = static_cast<size_t>(grid.width() + 2 * pad + 2) *
-                        static_cast<size_t>(grid.height() + 2 * pad + 2);
-  size_t bytes = grid.cells().size() + 4 * sizeof(uint16_t) * padded;
-  for (const Module& module : manipulator.modules()) {
-    const size_t states = module.states.size();
-    const double body_cells = module.Reach() / grid.resolution();
-    // A: one point per body cell; B: a cross per state of the next module; C: likewise.
-    const size_t points_per_state =
-        static_cast<size_t>(std::ceil(body_cells)) + 1 + states * static_cast<size_t>(4 * pad + 2);
-    // Each point is stored twice: as a vector (16 bytes) and in the x / y arrays (16 bytes).
-    bytes += states * (points_per_state * 32 + 256);
-  }
-  return bytes;
 }
 
 size_t MapRegistry::DigestHash::operator()(const Digest& d) const {
@@ -119,7 +69,7 @@ std::shared_ptr<const ObstacleField> MapRegistry::Field(const Digest& id,
   auto field = std::make_shared<const ObstacleField>(
       manipulator, OccupancyGrid(grid->origin(), grid->resolution(), grid->width(), grid->height(),
                                  grid->cells(), outside_occupied));
-  const size_t field_bytes = EstimateObstacleFieldBytes(*grid, manipulator);
+  const size_t field_bytes = field->memory_bytes();
   std::lock_guard lock(mutex_);
   auto it = index_.find(id);
   if (it == index_.end()) return field;  // evicted meanwhile: serve this request only

@@ -24,10 +24,6 @@ namespace densik::server {
 /// 0/1. outside_occupied is not part of it: it is a per-request option.
 Digest GridDigest(const OccupancyGrid& grid);
 
-/// Heap bytes an ObstacleField for `grid` and `manipulator` holds, estimated from its layout
-/// (the grid, four padded 16-bit cell grids, the sample points of every state).
-size_t EstimateObstacleFieldBytes(const OccupancyGrid& grid, const Manipulator& manipulator);
-
 /// The registry. Thread-safe.
 class MapRegistry {
  public:

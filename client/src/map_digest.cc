@@ -2,7 +2,6 @@
 
 #include <openssl/evp.h>
 
-#include <bit>
 #include <cstring>
 #include <stdexcept>
 #include <string_view>
@@ -10,20 +9,6 @@
 namespace densik {
 
 namespace {
-
-constexpr std::string_view kGridDigestTag = "densik.v1.OccupancyGrid\n";
-
-template <typename T>
-void AppendLittleEndian(std::vector<uint8_t>& out, T value) {
-  static_assert(std::endian::native == std::endian::little, "big-endian hosts need a swap here");
-  const size_t at = out.size();
-  out.resize(at + sizeof(T));
-  std::memcpy(out.data() + at, &value, sizeof(T));
-}
-
-void AppendDouble(std::vector<uint8_t>& out, double value) {
-  AppendLittleEndian(out, value == 0.0 ? 0.0 : value);  // -0 and +0 are the same grid
-}
 
 std::string Sha256Hex(std::span<const uint8_t> bytes) {
   uint8_t digest[EVP_MAX_MD_SIZE];
@@ -44,27 +29,7 @@ std::string Sha256Hex(std::span<const uint8_t> bytes) {
 
 }  // namespace
 
-std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double resolution,
-                                        uint32_t width, uint32_t height,
-                                        std::span<const uint8_t> cells) {
-  std::vector<uint8_t> out;
-  out.reserve(kGridDigestTag.size() + 3 * sizeof(double) + 2 * sizeof(uint32_t) + cells.size());
-  out.resize(kGridDigestTag.size());
-  std::memcpy(out.data(), kGridDigestTag.data(), kGridDigestTag.size());
-  AppendDouble(out, origin_x);
-  AppendDouble(out, origin_y);
-  AppendDouble(out, resolution);
-  AppendLittleEndian(out, width);
-  AppendLittleEndian(out, height);
-  for (uint8_t cell : cells) out.push_back(cell != 0 ? 1 : 0);
-  return out;
-}
-
-std::string GridDigestHex(const OccupancyGrid& grid) {
-  return Sha256Hex(CanonicalGridBytes(grid.origin().x(), grid.origin().y(), grid.resolution(),
-                                      static_cast<uint32_t>(grid.width()),
-                                      static_cast<uint32_t>(grid.height()), grid.cells()));
-}
+std::string GridDigestHex(const OccupancyGrid& grid) { return Sha256Hex(CanonicalGridBytes(grid)); }
 
 std::string GridDigestHex(const v1::OccupancyGrid& grid) {
   const auto* cells = reinterpret_cast<const uint8_t*>(grid.cells().data());

@@ -335,20 +335,67 @@ DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min
     }
   }
 
-  f.brackets_.resize(static_cast<size_t>(bins));
+  f.BuildOrientationTables();
+  return f;
+}
+
+void DensityFunction::BuildOrientationTables() {
+  const int bins = spec_.orientation_bins;
+  const size_t out_plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
+  plane_of_bin_.assign(static_cast<size_t>(bins), -1);
+  for (size_t p = 0; p < occupied_bins_.size(); ++p) {
+    plane_of_bin_[static_cast<size_t>(occupied_bins_[p])] = static_cast<int>(p);
+  }
+  brackets_.assign(static_cast<size_t>(bins), Bracket{});
+  if (occupied_bins_.empty()) return;
   auto plane_at = [&](int bin) {
-    return f.plane_of_bin_[static_cast<size_t>((bin % bins + bins) % bins)];
+    return plane_of_bin_[static_cast<size_t>((bin % bins + bins) % bins)];
   };
   for (int b = 0; b < bins; ++b) {
     int below = 0, above = 0;
     while (plane_at(b - below) < 0) ++below;
     while (plane_at(b + 1 + above) < 0) ++above;
-    Bracket& bracket = f.brackets_[static_cast<size_t>(b)];
+    Bracket& bracket = brackets_[static_cast<size_t>(b)];
     bracket.offset_lo = static_cast<size_t>(plane_at(b - below)) * out_plane;
     bracket.offset_hi = static_cast<size_t>(plane_at(b + 1 + above)) * out_plane;
     bracket.pos_lo = b - below;
     bracket.inv_span = 1.0 / (1 + above + below);
   }
+}
+
+DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy,
+                                           int size_x, int size_y, std::vector<int> occupied_bins,
+                                           double scale, std::vector<uint16_t> codes) {
+  ValidateSpec(spec);
+  DensityFunction f;
+  f.spec_ = spec;
+  f.inv_cell_size_ = 1.0 / spec.cell_size;
+  f.inv_bin_width_ = 1.0 / BinWidth(spec);
+  if (occupied_bins.empty()) {
+    if (!codes.empty()) throw std::invalid_argument("density codes: codes without a bin");
+    return f;
+  }
+  if (size_x <= 0 || size_y <= 0 || !(scale >= 0.0) || !std::isfinite(scale)) {
+    throw std::invalid_argument("density codes: bad box or scale");
+  }
+  for (size_t k = 0; k < occupied_bins.size(); ++k) {
+    if (occupied_bins[k] < 0 || occupied_bins[k] >= spec.orientation_bins ||
+        (k > 0 && occupied_bins[k] <= occupied_bins[k - 1])) {
+      throw std::invalid_argument("density codes: bins out of range or not ascending");
+    }
+  }
+  const size_t plane = static_cast<size_t>(size_x) * static_cast<size_t>(size_y);
+  if (codes.size() != plane * occupied_bins.size() + 1 || codes.back() != 0) {
+    throw std::invalid_argument("density codes: size does not match the box and bins");
+  }
+  f.min_ix_ = min_ix;
+  f.min_iy_ = min_iy;
+  f.size_x_ = size_x;
+  f.size_y_ = size_y;
+  f.occupied_bins_ = std::move(occupied_bins);
+  f.scale_ = scale;
+  f.codes_ = std::move(codes);
+  f.BuildOrientationTables();
   return f;
 }
 

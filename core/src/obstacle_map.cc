@@ -1,7 +1,10 @@
 #include "densik/obstacle_map.h"
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 namespace densik {
@@ -49,6 +52,35 @@ int64_t OccupancyGrid::CountOccupied() const {
   int64_t n = 0;
   for (uint8_t c : cells_) n += c;
   return n;
+}
+
+namespace {
+template <typename T>
+void AppendLittleEndian(std::vector<uint8_t>& out, T value) {
+  static_assert(std::endian::native == std::endian::little, "big-endian hosts need a swap here");
+  const size_t at = out.size();
+  out.resize(at + sizeof(T));
+  std::memcpy(out.data() + at, &value, sizeof(T));
+}
+}  // namespace
+
+std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double resolution,
+                                        uint32_t width, uint32_t height,
+                                        std::span<const uint8_t> cells) {
+  constexpr std::string_view kTag = "densik.v1.OccupancyGrid\n";
+  std::vector<uint8_t> out(kTag.begin(), kTag.end());
+  out.reserve(kTag.size() + 3 * sizeof(double) + 2 * sizeof(uint32_t) + cells.size());
+  for (double v : {origin_x, origin_y, resolution}) AppendLittleEndian(out, v == 0.0 ? 0.0 : v);
+  AppendLittleEndian(out, width);
+  AppendLittleEndian(out, height);
+  for (uint8_t cell : cells) out.push_back(cell != 0 ? 1 : 0);
+  return out;
+}
+
+std::vector<uint8_t> CanonicalGridBytes(const OccupancyGrid& grid) {
+  return CanonicalGridBytes(grid.origin().x(), grid.origin().y(), grid.resolution(),
+                            static_cast<uint32_t>(grid.width()),
+                            static_cast<uint32_t>(grid.height()), grid.cells());
 }
 
 OccupancyGrid RasterizeCircles(std::span<const Circle> circles, Eigen::Vector2d origin,

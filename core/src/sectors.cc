@@ -16,7 +16,11 @@ int ArmCells(double arm, double resolution) {
   if (!(arm >= 0.0) || !std::isfinite(arm)) {
     throw std::invalid_argument("sector spec: arms must be non-negative and finite");
   }
-  return std::max(1, static_cast<int>(std::lround(arm / resolution)));
+  // Saturated: a resolution fine enough to exceed this makes a grid no caller can afford,
+  // which callers check before preparing one (see PadCells).
+  constexpr double kMaxArmCells = 1e8;
+  const double cells = std::round(arm / resolution);
+  return static_cast<int>(std::clamp(cells, 1.0, kMaxArmCells));
 }
 
 // Points along a polyline at the midpoints of pieces one map cell long (at least one piece).
@@ -54,7 +58,7 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
       inv_resolution_(1.0 / grid_.resolution()),
       b_arm_cells_(ArmCells(spec.b_arm, grid_.resolution())),
       c_arm_cells_(ArmCells(spec.c_arm, grid_.resolution())),
-      pad_(std::max(b_arm_cells_, c_arm_cells_)),
+      pad_(PadCells(spec, grid_.resolution())),
       padded_width_(grid_.width() + 2 * pad_),
       padded_height_(grid_.height() + 2 * pad_) {
   occupied_ = MakeCountGrid(0);
@@ -264,6 +268,25 @@ SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
   if (avoidance == Avoidance::kAB) return counts;
   counts.c = sum(cross_c_, st.c_begin, st.c_end);
   return counts;
+}
+
+int ObstacleField::PadCells(const SectorSpec& spec, double resolution) {
+  return std::max(ArmCells(spec.b_arm, resolution), ArmCells(spec.c_arm, resolution));
+}
+
+size_t ObstacleField::memory_bytes() const {
+  size_t bytes = grid_.cells().capacity() + (occupied_.capacity() + cross_b_.capacity() +
+                                             cross_c_.capacity() + clearance_.capacity()) *
+                                                sizeof(uint16_t);
+  for (const ModuleData& m : modules_) {
+    bytes += (m.x.capacity() + m.y.capacity()) * sizeof(double);
+    for (const StateData& st : m.states) {
+      bytes += sizeof(StateData) + (st.points.a.capacity() + st.points.b.capacity() +
+                                    st.points.c.capacity() + st.body.capacity()) *
+                                       sizeof(Eigen::Vector2d);
+    }
+  }
+  return bytes;
 }
 
 SectorCells ObstacleField::Cells(int module, int state, const Pose2& frame) const {

@@ -606,3 +606,38 @@ TEST(MixedSectionsTest, MassOfEachSectionIsTheProductOfTheStateCounts) {
 
 }  // namespace
 }  // namespace densik
+
+namespace densik {
+namespace {
+
+TEST(DensityFromCodesTest, RebuildsTheSameFunctionAndRejectsInconsistentParts) {
+  const Module module = MakeRevoluteModule(5, 18.0 * std::numbers::pi / 180.0, 1.0);
+  const DensityFunction f = BuildChainDensity(std::vector<Module>(4, module));
+  const DensityFunction g =
+      DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                 f.occupied_bins(), f.scale(), f.codes());
+  EXPECT_EQ(g.codes(), f.codes());
+  EXPECT_EQ(g.occupied_bins(), f.occupied_bins());
+  for (double x = -4.0; x <= 4.0; x += 0.37) {
+    for (double y = -4.0; y <= 4.0; y += 0.41) {
+      for (double theta = -3.1; theta < 3.1; theta += 0.29) {
+        ASSERT_EQ(g.Lookup(Pose2(x, y, theta)), f.Lookup(Pose2(x, y, theta)));
+      }
+    }
+  }
+  std::vector<uint16_t> short_codes(f.codes().begin(), f.codes().end() - 1);
+  EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                          f.occupied_bins(), f.scale(), short_codes),
+               std::invalid_argument);
+  std::vector<int> unsorted = f.occupied_bins();
+  std::swap(unsorted.front(), unsorted.back());
+  EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                          unsorted, f.scale(), f.codes()),
+               std::invalid_argument);
+  EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                          f.occupied_bins(), -1.0, f.codes()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace densik

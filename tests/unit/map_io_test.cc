@@ -445,3 +445,22 @@ TEST(BenchmarkDataTest, TargetsAreThe20By14By30Grid) {
 
 }  // namespace
 }  // namespace densik
+
+namespace densik {
+namespace {
+
+TEST(CanonicalGridBytesTest, NormalizesCellsAndSignedZero) {
+  const OccupancyGrid a({-0.0, 1.5}, 0.25, 2, 1, {0, 7});
+  const OccupancyGrid b({0.0, 1.5}, 0.25, 2, 1, {0, 1});
+  EXPECT_EQ(CanonicalGridBytes(a), CanonicalGridBytes(b));
+  const std::vector<uint8_t> bytes = CanonicalGridBytes(b);
+  const std::string tag = "densik.v1.OccupancyGrid\n";
+  ASSERT_EQ(bytes.size(), tag.size() + 3 * 8 + 2 * 4 + 2);
+  EXPECT_TRUE(std::equal(tag.begin(), tag.end(), bytes.begin()));
+  EXPECT_EQ(bytes.back(), 1);
+  const OccupancyGrid c({0.0, 1.5}, 0.25, 1, 2, {0, 1});  // same cells, other shape
+  EXPECT_NE(CanonicalGridBytes(c), CanonicalGridBytes(b));
+}
+
+}  // namespace
+}  // namespace densik

@@ -63,12 +63,21 @@ class DensityFunction {
   /// @param dense values indexed [(bin * size_y + iy) * size_x + ix] over the box given.
   static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
                                    int size_y, const std::vector<double>& dense);
+  /// Rebuilds a function from what codes(), scale(), occupied_bins() and the box accessors
+  /// returned (deserialization), without re-encoding.
+  /// @throws std::invalid_argument when the parts are inconsistent (sizes, bins out of range
+  ///         or unsorted, a missing trailing zero code, a non-finite or negative scale).
+  static DensityFunction FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
+                                   int size_y, std::vector<int> occupied_bins, double scale,
+                                   std::vector<uint16_t> codes);
   /// As FromDense, over one pointer per orientation bin to size_x * size_y values (row-major);
   /// nullptr is an empty plane. Internal use.
   static DensityFunction FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
                                     int size_y, const std::vector<const double*>& planes);
 
  private:
+  // Fills plane_of_bin_ and brackets_ from occupied_bins_ and the box.
+  void BuildOrientationTables();
   // For a continuous bin coordinate t in [b, b + 1): the offsets of the planes of the nearest
   // occupied bins at or below b and at or above b + 1 (circularly), and the interpolation
   // weight of the upper one, w = (t - pos_lo) * inv_span.
@@ -113,6 +122,10 @@ inline double DecodeDensity(uint16_t code, double scale) {
   const double v = std::bit_cast<float>(bits) * scale;
   return code != 0 ? v : 0.0;
 }
+
+/// Version of the density build algorithm and storage. Bumped whenever a change could make
+/// a stored density differ from a fresh build, so that caches keyed on it are rebuilt.
+inline constexpr int kDensityBuildVersion = 1;
 
 /// Options of the density build.
 struct DensityBuildOptions {

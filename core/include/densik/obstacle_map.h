@@ -56,6 +56,17 @@ class OccupancyGrid {
   std::vector<uint8_t> cells_;
 };
 
+/// The canonical byte encoding of a grid's content, which map ids (SHA-256, computed by the
+/// server and the client) hash: the tag "densik.v1.OccupancyGrid\n", origin x, origin y and
+/// resolution as IEEE-754 doubles (little-endian, -0 written as +0), width and height as
+/// little-endian uint32, then one byte per cell normalized to 0 (free) or 1 (occupied),
+/// row-major. outside_occupied is not part of it (a per-request option).
+std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double resolution,
+                                        uint32_t width, uint32_t height,
+                                        std::span<const uint8_t> cells);
+/// @copydoc CanonicalGridBytes
+std::vector<uint8_t> CanonicalGridBytes(const OccupancyGrid& grid);
+
 /// A disc obstacle.
 struct Circle {
   Eigen::Vector2d center;

@@ -72,6 +72,12 @@ class ObstacleField {
     return static_cast<int>(modules_[static_cast<size_t>(module)].states.size());
   }
   int b_arm_cells() const { return b_arm_cells_; }
+  /// Bytes of heap memory held (for caches bounded in bytes).
+  size_t memory_bytes() const;
+  /// Cells by which a field pads the grid on every side for `spec` at `resolution` (its
+  /// count grids hold (width + 2 pad + 2) x (height + 2 pad + 2) cells).
+  /// @throws std::invalid_argument on a negative or non-finite arm.
+  static int PadCells(const SectorSpec& spec, double resolution);
   int c_arm_cells() const { return c_arm_cells_; }
 
   /// Occupied-cell counts of the sectors of module `module` in state `state`, its proximal
