@@ -5,8 +5,9 @@
 # for health SERVING, densik-bench-client sends every (map, target) pair through Solve by map_id
 # (checking every answer against the core solver in-process), and the server is stopped by its
 # PID with SIGTERM and must exit 0.
-# Writes build/demo/table1.json, build/demo/fig6.svg, build/demo/server.json and
-# build/demo/server.log.
+# Then a short load test (densik-loadtest, Solve against Ping in the same run).
+# Writes build/demo/table1.json, build/demo/fig6.svg, build/demo/server.json,
+# build/demo/loadtest.json, build/demo/loadtest.svg and build/demo/server.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,7 +17,7 @@ BUILD_DIR=${BUILD_DIR:-build/release}
 JOBS=${JOBS:-$(nproc)}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_BUILD_TESTS=OFF > /dev/null
 cmake --build "$BUILD_DIR" -j "$JOBS" \
-  --target densik-sim densik-server densik-health-probe densik-bench-client
+  --target densik-sim densik-server densik-health-probe densik-bench-client densik-loadtest
 
 OUT=build/demo
 mkdir -p "$OUT"
@@ -40,10 +41,16 @@ SERVER_PID=$!
 trap 'kill -TERM "$SERVER_PID" 2>/dev/null || true' EXIT
 
 "$BUILD_DIR/server/densik-health-probe" --server "$ADDR" --timeout 30
-grep -m1 'SERVING on port' "$OUT/server.log" | sed 's/^.*\] //'
+grep -m1 'SERVING on port' "$OUT/server.log" | sed 's/^.*\] //' || true  # the log line may trail health by a moment
 "$BUILD_DIR/server/densik-bench-client" --server "$ADDR" \
   --maps "${MAPS[@]}" --targets "$TARGETS" --variants NONE,A,AB,ABC \
   --verify --json "$OUT/server.json"
+
+echo
+echo "== load test: densik-loadtest (Solve ABC by map_id against Ping, 3 s each, 4 in flight)"
+"$BUILD_DIR/client/densik-loadtest" --server "$ADDR" --method solve --concurrency 4 \
+  --duration 3 --map tests/data/bench/map_1000.yaml --compare-ping \
+  --json "$OUT/loadtest.json" --svg "$OUT/loadtest.svg"
 
 kill -TERM "$SERVER_PID"
 status=0
@@ -56,4 +63,5 @@ if [ "$status" -ne 0 ]; then
 fi
 echo
 echo "demo: figures in $OUT/table1.json (in-process) and $OUT/server.json (over gRPC),"
+echo "      load test in $OUT/loadtest.json, latency histograms in $OUT/loadtest.svg,"
 echo "      configurations drawn in $OUT/fig6.svg, server log in $OUT/server.log"
