@@ -21,8 +21,8 @@ foreach(case EveryReplicaServesAndAnswersEqualOneServers SigkillMidLoadFailsNoCa
   set_tests_properties(replicas.${case} PROPERTIES
     TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "replicas;server")
 endforeach()
-# Disabled until densik-server drains without cancelling: its shutdown cancels the calls gRPC
-# has accepted but not yet handed to the service (the client sees CANCELLED, which is not
-# retried), 1-3 calls in about every second run. See docker/README.md, "Replica test".
-# Run it by hand: build/.../densik_replica_tests --gtest_filter=*Sigterm*
+# Disabled until SIGTERM fails no call: 1-3 calls end CANCELLED a few ms after it in about half
+# the runs (gRPC's shutdown cancels calls it has accepted and not yet handed to the service;
+# clients do not retry CANCELLED). See docker/README.md, "Replica test", for the measured fix.
+# By hand: densik_replica_tests --gtest_filter='*Sigterm*'
 set_tests_properties(replicas.SigkillThenSigtermMidLoadFailNoCall PROPERTIES DISABLED TRUE)

@@ -148,7 +148,7 @@ class Replica {
       posix_spawn_file_actions_t actions;
       posix_spawn_file_actions_init(&actions);
       posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
-                                       O_WRONLY | O_CREAT | O_APPEND, 0644);
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
       posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
       const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
       posix_spawn_file_actions_destroy(&actions);
@@ -217,10 +217,12 @@ class ReplicaTest : public ::testing::Test {
   void SetUp() override {
     std::filesystem::create_directories(DENSIK_REPLICA_LOG_DIR);
     std::filesystem::create_directories(DENSIK_REPLICA_CACHE_DIR);
-    // The first replica fills the cache when it is empty; the others then load it.
+    // The first replica fills the cache when it is empty (it writes the file just after turning
+    // SERVING); the others then load it.
     for (int i = 0; i < kReplicas; ++i) {
       replicas_.push_back(std::make_unique<Replica>(i, DENSIK_REPLICA_LOG_DIR));
       replicas_.back()->Start();
+      if (i == 0) WaitForCacheFile(30s);
     }
     map_ = densik::ObstacleMap(
         densik::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
@@ -230,6 +232,16 @@ class ReplicaTest : public ::testing::Test {
   }
 
   void KillMidLoad(bool then_sigterm);
+
+  static void WaitForCacheFile(std::chrono::seconds bound) {
+    const auto give_up = Clock::now() + bound;
+    while (Clock::now() < give_up) {
+      for (const auto& entry : std::filesystem::directory_iterator(DENSIK_REPLICA_CACHE_DIR)) {
+        if (entry.path().extension() == ".densities") return;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
 
   std::string RoundRobinTarget() const {
     std::string target = "ipv4:";
