@@ -34,8 +34,10 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       /build/client/densik-loadtest /out/bin/
 
 # The density cache: densik-server has no "build the cache and exit" flag, so it is started
-# once with the cache folder, asked for health until SERVING (the cache is written before health
-# turns SERVING), and stopped. Bounded: 300 checks, 1 s apart at most.
+# once with the cache folder, asked for health until SERVING (bounded: 300 checks, 1 s apart at
+# most) and sent SIGTERM. It writes the cache just after turning SERVING, before it starts
+# waiting for signals (SIGTERM stays pending until then), so the file is complete once the
+# server has exited; the step fails when it is not there.
 RUN set -e; \
     mkdir -p /out/cache; \
     /out/bin/densik-server --listen 127.0.0.1:50051 --metrics 127.0.0.1:0 --cache-dir /out/cache & \
@@ -49,7 +51,7 @@ RUN set -e; \
     done; \
     /out/bin/densik-cli --server 127.0.0.1:50051 health; \
     kill -TERM "$server"; wait "$server"; \
-    ls -l /out/cache; test -n "$(ls /out/cache)"
+    ls -l /out/cache; ls /out/cache/*.densities > /dev/null
 
 # ---- runtime ---------------------------------------------------------------------------------
 FROM ${DEBIAN_IMAGE} AS runtime
