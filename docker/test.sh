@@ -12,7 +12,9 @@
 #   IMAGE=localhost/densik:test  PORT=<free>  LOAD_SECONDS=5  BUILD_JOBS=<cores>
 #   LOADTEST=<a host densik-loadtest> (default: the image's own, in a host-network container)
 #   BASE_ONLY=1: only make sure the base image exists.
-#   KEEP_IMAGE=1: keep the built image (it is kept anyway: a rebuild reuses its layers).
+#   PRUNE=1: afterwards, remove the dangling images of earlier builds (each build leaves its
+#   ~820 MB builder stage behind as the next build's cache; pruning costs the next build its
+#   apt layers, about a minute).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -144,4 +146,5 @@ $PODMAN stop -t 15 "$NAME" > /dev/null 2> >(quiet_systemd)
 $PODMAN logs "$NAME" 2>&1 | grep -E "draining|stopped after" || true
 cleanup
 trap - EXIT
+if [ "${PRUNE:-0}" = "1" ]; then $PODMAN image prune -f > /dev/null; fi
 log "PASS"
