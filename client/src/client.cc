@@ -199,7 +199,7 @@ std::string ServiceConfigJson(const ClientOptions& options) {
         std::to_string(options.retry.max_attempts) + ",\"initialBackoff\":\"" +
         JsonSeconds(options.retry.initial_backoff) + "\",\"maxBackoff\":\"" +
         JsonSeconds(options.retry.max_backoff) + "\",\"backoffMultiplier\":" + multiplier +
-        ",\"retryableStatusCodes\":[\"UNAVAILABLE\"]}}]";
+        ",\"retryableStatusCodes\":[\"UNAVAILABLE\",\"CANCELLED\"]}}]";
   }
   return json + "}";
 }

@@ -77,7 +77,9 @@ TEST(MapDigest, ObstacleMapCarriesTheDigest) {
 TEST(ServiceConfig, RoundRobinAndRetryOnUnavailable) {
   const std::string json = ServiceConfigJson(ClientOptions{});
   EXPECT_NE(json.find("\"round_robin\""), std::string::npos) << json;
-  EXPECT_NE(json.find("\"retryableStatusCodes\":[\"UNAVAILABLE\"]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"retryableStatusCodes\":[\"UNAVAILABLE\",\"CANCELLED\"]"),
+            std::string::npos)
+      << json;
   EXPECT_NE(json.find("\"maxAttempts\":5"), std::string::npos) << json;
   EXPECT_NE(json.find("\"initialBackoff\":\"0.100s\""), std::string::npos) << json;
   ClientOptions no_retry;

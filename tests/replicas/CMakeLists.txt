@@ -21,8 +21,3 @@ foreach(case EveryReplicaServesAndAnswersEqualOneServers SigkillMidLoadFailsNoCa
   set_tests_properties(replicas.${case} PROPERTIES
     TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "replicas;server")
 endforeach()
-# Disabled until SIGTERM fails no call: 1-3 calls end CANCELLED a few ms after it in about half
-# the runs (gRPC's shutdown cancels calls it has accepted and not yet handed to the service;
-# clients do not retry CANCELLED). See docker/README.md, "Replica test", for the measured fix.
-# By hand: densik_replica_tests --gtest_filter='*Sigterm*'
-set_tests_properties(replicas.SigkillThenSigtermMidLoadFailNoCall PROPERTIES DISABLED TRUE)

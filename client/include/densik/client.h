@@ -1,7 +1,8 @@
 // densik::Client: the C++ client of densik-server (DESIGN.md sections 1 and 5).
 //
 // One object over one gRPC channel. Every call has a deadline (a default from ClientOptions,
-// or one given per call); calls that fail with UNAVAILABLE are retried with exponential backoff
+// or one given per call); calls that fail with UNAVAILABLE, or that a stopping server cancelled
+// before handing them to the service (CANCELLED), are retried with exponential backoff
 // by gRPC itself through the channel's service config (every densik RPC is idempotent). Maps
 // go by content digest: the client computes the map_id locally and sends only the id; when a
 // server does not hold the map (NOT_FOUND) the client uploads it once with PutObstacleMap and
@@ -45,7 +46,8 @@ inline constexpr const char* kInverseKinematicsService = "densik.v1.InverseKinem
 /// An absolute deadline. Every call takes one; unset means now + ClientOptions::timeout.
 using Deadline = std::chrono::system_clock::time_point;
 
-/// gRPC's retry policy for UNAVAILABLE (see gRFC A6). gRPC draws each backoff uniformly from
+/// gRPC's retry policy for UNAVAILABLE and server-side CANCELLED (see gRFC A6; a call the
+/// caller cancels itself is never retried). gRPC draws each backoff uniformly from
 /// [0, current backoff] and caps attempts at 5.
 struct RetryPolicy {
   int max_attempts = 5;  ///< Including the first; 1 disables retries.
@@ -73,7 +75,8 @@ struct ClientOptions {
 };
 
 /// The service config JSON a Client installs on its channel: loadBalancingConfig from
-/// `options.load_balancing` and a retryPolicy on UNAVAILABLE for every densik method.
+/// `options.load_balancing` and a retryPolicy on UNAVAILABLE and CANCELLED for every densik
+/// method (all are idempotent).
 std::string ServiceConfigJson(const ClientOptions& options);
 
 /// Opens a channel with the service config and channel arguments of `options`.
