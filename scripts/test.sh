@@ -2,7 +2,9 @@
 # Installs what is missing, configures, builds (warnings are errors) and runs every test.
 #   stage 1: the whole project, Release, every test (ctest)
 #   stage 2: the core library's tests under AddressSanitizer + UndefinedBehaviorSanitizer
-# Usage: scripts/test.sh   (BUILD_DIR=build/ci by default; SKIP_SANITIZERS=1 skips stage 2)
+#   stage 3: the container check (docker/test.sh: podman build of docker/Dockerfile, run, load)
+# Usage: scripts/test.sh   (BUILD_DIR=build/ci by default; SKIP_SANITIZERS=1 skips stage 2,
+#        SKIP_CONTAINER=1 skips stage 3; stage 3 needs root or sudo and Debian's mirror)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,6 +26,11 @@ if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
   cmake --build "$BUILD_DIR-asan" -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir "$BUILD_DIR-asan" --output-on-failure -j "$JOBS" --timeout 600
+fi
+
+if [ "${SKIP_CONTAINER:-0}" != "1" ]; then
+  echo "== stage 3: container check (docker/test.sh)"
+  BUILD_JOBS=$JOBS PRUNE=1 bash docker/test.sh
 fi
 
 echo "test.sh: finished in $(( $(date +%s) - start )) s"
