@@ -160,8 +160,8 @@ class Replica {
       densik::Client probe(address());
       const auto give_up = std::chrono::system_clock::now() + 120s;
       while (std::chrono::system_clock::now() < give_up) {
-        if (probe.Health(densik::kInverseKinematicsService,
-                         std::chrono::system_clock::now() + 500ms)
+        if (probe
+                .Health(densik::kInverseKinematicsService, std::chrono::system_clock::now() + 500ms)
                 .serving) {
           return;
         }
@@ -303,8 +303,8 @@ TEST_F(ReplicaTest, EveryReplicaServesAndAnswersEqualOneServers) {
   EXPECT_EQ(spread_total, calls);
   for (size_t r = 0; r < replicas_.size(); ++r) {
     // round_robin: about a third each; at least a sixth leaves room for start-up ordering.
-    EXPECT_GE(served[r], calls / 6) << "replica " << r << " served " << served[r] << " of "
-                                    << calls;
+    EXPECT_GE(served[r], calls / 6)
+        << "replica " << r << " served " << served[r] << " of " << calls;
   }
 }
 
@@ -325,8 +325,7 @@ class Load {
             ok_.fetch_add(1);
           } else {
             std::lock_guard lock(mutex_);
-            const double at =
-                std::chrono::duration<double>(Clock::now() - start_).count();
+            const double at = std::chrono::duration<double>(Clock::now() - start_).count();
             ++failures_[densik::StatusCodeName(r.status.error_code()) + std::string(": ") +
                         r.status.error_message() + " (" + std::to_string(at) + " s)"];
           }
