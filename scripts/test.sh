@@ -14,6 +14,11 @@ BUILD_DIR=${BUILD_DIR:-build/ci}
 JOBS=${JOBS:-$(nproc)}
 start=$(date +%s)
 
+echo "== format: clang-format --dry-run over every tracked C++ source"
+if command -v git > /dev/null && git rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+  git ls-files -z '*.cc' '*.h' | xargs -0 -r clang-format --dry-run --Werror
+fi
+
 echo "== stage 1: build and test (Release, -Werror)"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_WERROR=ON
 cmake --build "$BUILD_DIR" -j "$JOBS"
