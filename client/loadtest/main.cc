@@ -684,6 +684,18 @@ int main(int argc, char** argv) {
       std::cerr << "densik-loadtest: PutObstacleMap failed: " << put.status.error_message() << "\n";
       return 4;
     }
+    // Behind round_robin the upload reached one backend only. A few solves through the
+    // client's own path (which uploads on NOT_FOUND) stock every backend it cycles through,
+    // so that the measured prebuilt requests find the map wherever they land.
+    constexpr int kStockingSolves = 32;
+    for (int k = 0; k < kStockingSolves; ++k) {
+      const densik::SolveResult r = client.Solve(densik::Pose2(1.0, 0.0, 0.0), w.map);
+      if (!r.status.ok()) {
+        std::cerr << "densik-loadtest: Solve while registering the map failed: "
+                  << r.status.error_message() << "\n";
+        return 4;
+      }
+    }
   }
 
   const std::string loop =
