@@ -233,4 +233,15 @@ void FromManipulator(const Manipulator& manipulator, const SectionDensities& den
   out->set_is_default(is_default);
 }
 
+v1::OccupancyGrid FromGrid(const OccupancyGrid& grid) {
+  v1::OccupancyGrid out;
+  out.mutable_origin()->set_x(grid.origin().x());
+  out.mutable_origin()->set_y(grid.origin().y());
+  out.set_resolution(grid.resolution());
+  out.set_width(static_cast<uint32_t>(grid.width()));
+  out.set_height(static_cast<uint32_t>(grid.height()));
+  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
+  return out;
+}
+
 }  // namespace densik::server

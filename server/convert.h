@@ -84,6 +84,10 @@ void FromPose(const Pose2& pose, v1::Pose2D* out);
 /// Fills a response from a solution and its outcome.
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out);
 
+/// A core grid on the wire (for tools and tests that send maps): origin, resolution, size and
+/// the cells as 0/1 bytes.
+v1::OccupancyGrid FromGrid(const OccupancyGrid& grid);
+
 /// Describes a manipulator and its densities.
 void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
                      bool is_default, v1::Manipulator* out);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "convert.h"
 #include "densik/collision.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
@@ -74,16 +75,7 @@ inline OccupancyGrid BenchMap(int index) {
 
 inline std::vector<Pose2> BenchTargets() { return LoadTargetsCsv(kBenchDir / "targets.csv"); }
 
-inline v1::OccupancyGrid ToProto(const OccupancyGrid& grid) {
-  v1::OccupancyGrid out;
-  out.mutable_origin()->set_x(grid.origin().x());
-  out.mutable_origin()->set_y(grid.origin().y());
-  out.set_resolution(grid.resolution());
-  out.set_width(static_cast<uint32_t>(grid.width()));
-  out.set_height(static_cast<uint32_t>(grid.height()));
-  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
-  return out;
-}
+inline v1::OccupancyGrid ToProto(const OccupancyGrid& grid) { return server::FromGrid(grid); }
 
 inline v1::Pose2D ToProto(const Pose2& pose) {
   v1::Pose2D out;
