@@ -22,6 +22,8 @@
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/obstacle_map.h"
+#include "densik/reach.h"
+#include "densik/search.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 
@@ -48,14 +50,48 @@ struct Variant {
   std::string name;
   Avoidance avoidance;
   bool uses_obstacles;
+  bool search = false;  // a search mode of densik::Searcher rather than the paper's pass
+  densik::SearchOptions search_options;
 };
 
+// Whole positive number from text ("16"), or nothing.
+std::optional<int64_t> ParseCount(const std::string& text) {
+  if (text.empty() || text.size() > 12) return std::nullopt;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return std::nullopt;
+  }
+  const int64_t v = std::stoll(text);
+  return v > 0 ? std::optional<int64_t>(v) : std::nullopt;
+}
+
+// The paper's NONE, A, AB, ABC; the search modes (ABC ordering, with obstacles): BEAM<width>,
+// DFS<node budget>, BALANCED, EXACT; a search mode with -FREE ignores the obstacles.
 std::optional<Variant> ParseVariant(const std::string& name) {
-  if (name == "NONE") return Variant{name, Avoidance::kNone, false};
-  if (name == "A") return Variant{name, Avoidance::kA, true};
-  if (name == "AB") return Variant{name, Avoidance::kAB, true};
-  if (name == "ABC") return Variant{name, Avoidance::kABC, true};
-  return std::nullopt;
+  if (name == "NONE") return Variant{name, Avoidance::kNone, false, false, {}};
+  if (name == "A") return Variant{name, Avoidance::kA, true, false, {}};
+  if (name == "AB") return Variant{name, Avoidance::kAB, true, false, {}};
+  if (name == "ABC") return Variant{name, Avoidance::kABC, true, false, {}};
+  std::string mode = name;
+  bool free_space = false;
+  if (mode.size() > 5 && mode.ends_with("-FREE")) {
+    free_space = true;
+    mode.resize(mode.size() - 5);
+  }
+  Variant v{name, Avoidance::kABC, !free_space, true, {}};
+  if (mode == "BALANCED") {
+    v.search_options = densik::PresetOptions(densik::SearchPreset::kBalanced);
+  } else if (mode == "EXACT") {
+    v.search_options = densik::PresetOptions(densik::SearchPreset::kExact);
+  } else if (mode.starts_with("BEAM") && ParseCount(mode.substr(4))) {
+    v.search_options.mode = densik::SearchMode::kBeam;
+    v.search_options.beam_width = static_cast<int>(*ParseCount(mode.substr(4)));
+  } else if (mode.starts_with("DFS") && ParseCount(mode.substr(3))) {
+    v.search_options.mode = densik::SearchMode::kDepthFirst;
+    v.search_options.node_budget = *ParseCount(mode.substr(3));
+  } else {
+    return std::nullopt;
+  }
+  return v;
 }
 
 struct Workload {
@@ -73,6 +109,7 @@ struct Record {
   double error = 0.0;
   bool collision_free = false;
   double us = 0.0;
+  densik::Verdict verdict = densik::Verdict::kNotFound;  // search modes only
 };
 
 // A drawn configuration.
@@ -91,6 +128,9 @@ struct VariantReport {
   double med_us = 0.0;
   double p99_us = 0.0;
   double mean_us = 0.0;
+  // Search modes: share of the queries proved unreachable / blocked by obstacles.
+  double unreachable_pct = 0.0;
+  double blocked_pct = 0.0;
 };
 
 double Percentile(std::vector<double> v, double q) {
@@ -109,7 +149,7 @@ VariantReport Summarize(const std::string& name, const std::vector<Record>& outc
   if (outcomes.empty()) return r;
   std::vector<double> times_us;
   times_us.reserve(outcomes.size());
-  int converged_at_report = 0, free = 0;
+  int converged_at_report = 0, free = 0, unreachable = 0, blocked = 0;
   int converged[4] = {0, 0, 0, 0};
   double err_sum = 0.0, err_conv_sum = 0.0, time_sum = 0.0;
   for (const Record& s : outcomes) {
@@ -117,6 +157,8 @@ VariantReport Summarize(const std::string& name, const std::vector<Record>& outc
     time_sum += s.us;
     err_sum += s.error;
     free += s.collision_free;
+    unreachable += s.verdict == densik::Verdict::kUnreachable;
+    blocked += s.verdict == densik::Verdict::kBlocked;
     for (int t = 0; t < 4; ++t) converged[t] += s.collision_free && s.error <= kTolerances[t];
     if (s.collision_free && s.error <= kTolerances[kReportTolerance]) {
       ++converged_at_report;
@@ -128,6 +170,8 @@ VariantReport Summarize(const std::string& name, const std::vector<Record>& outc
   r.err_all = err_sum / n;
   r.err_conv = converged_at_report ? err_conv_sum / converged_at_report : 0.0;
   r.free_pct = 100.0 * free / n;
+  r.unreachable_pct = 100.0 * unreachable / n;
+  r.blocked_pct = 100.0 * blocked / n;
   r.med_us = Percentile(times_us, 0.5);
   r.p99_us = Percentile(times_us, 0.99);
   r.mean_us = time_sum / n;
@@ -211,13 +255,15 @@ void PrintTable(const std::vector<VariantReport>& reports, double build_s, size_
   std::printf("densik-sim: %s, %d modules, density build %.3f s, %.1f MiB\n",
               manipulator.name().c_str(), manipulator.num_modules(), build_s,
               static_cast<double>(density_bytes) / (1024.0 * 1024.0));
-  std::printf("%-8s %7s %8s %8s %8s %8s %9s %9s %7s %9s %9s %9s\n", "variant", "n", "conv0.1",
-              "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%", "med_us", "p99_us",
-              "mean_us");
+  std::printf("%-11s %6s %8s %8s %8s %8s %8s %8s %7s %9s %9s %9s %7s %7s\n", "variant", "n",
+              "conv0.1", "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%", "med_us",
+              "p99_us", "mean_us", "unrch%", "blckd%");
   for (const VariantReport& r : reports) {
-    std::printf("%-8s %7d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %9.4f %9.4f %6.2f%% %9.2f %9.2f %9.2f\n",
-                r.name.c_str(), r.n, r.conv_pct[0], r.conv_pct[1], r.conv_pct[2], r.conv_pct[3],
-                r.err_all, r.err_conv, r.free_pct, r.med_us, r.p99_us, r.mean_us);
+    std::printf(
+        "%-11s %6d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.4f %8.4f %6.2f%% %9.2f %9.2f %9.2f %6.2f%% "
+        "%6.2f%%\n",
+        r.name.c_str(), r.n, r.conv_pct[0], r.conv_pct[1], r.conv_pct[2], r.conv_pct[3], r.err_all,
+        r.err_conv, r.free_pct, r.med_us, r.p99_us, r.mean_us, r.unreachable_pct, r.blocked_pct);
   }
   std::printf("\npaper Table 1 (Pentium IV 3 GHz): convergence %% / mean time / mean error\n");
   for (const PaperRow& row : kPaperTable) {
@@ -256,7 +302,20 @@ int main(int argc, char** argv) {
                  "generate this many random circle fields (8-15 circles of radius 0.3-1.0 each)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", seed, "seed of the first generated field (field i uses seed + i)");
-  app.add_option("--variants", variants_arg, "comma-separated NONE,A,AB,ABC, or 'all'");
+  app.add_option("--variants", variants_arg,
+                 "comma-separated: the paper's NONE,A,AB,ABC; search modes BEAM<width>, "
+                 "DFS<node budget>, BALANCED, EXACT, each also as <mode>-FREE (no obstacles); "
+                 "or 'all'");
+  double time_budget_ms = 0.0;
+  app.add_option("--time-budget-ms", time_budget_ms,
+                 "wall-clock budget of each search-mode query after its greedy pass (0 = none)")
+      ->check(CLI::NonNegativeNumber);
+  int64_t ordered_nodes = -1;
+  app.add_option("--ordered-nodes", ordered_nodes,
+                 "EXACT: expansions ordered by score before the state-order phase (-1: preset)");
+  double reach_cell = densik::ReachTableOptions{}.cell_size;
+  app.add_option("--reach-cell", reach_cell, "cell size of the search modes' reachability table")
+      ->check(CLI::PositiveNumber);
   app.add_option("--modules", modules, "number of identical paper modules")
       ->check(CLI::Range(1, 64));
   app.add_option("--limit", limit, "use at most this many targets per map (0 = all)")
@@ -269,13 +328,16 @@ int main(int argc, char** argv) {
 
   std::vector<Variant> variants;
   {
-    std::string list = variants_arg == "all" ? "NONE,A,AB,ABC" : variants_arg;
+    std::string list = variants_arg == "all"
+                           ? "NONE,A,AB,ABC,BEAM16,BALANCED,EXACT,BALANCED-FREE,EXACT-FREE"
+                           : variants_arg;
     std::stringstream ss(list);
     std::string name;
     while (std::getline(ss, name, ',')) {
       const auto v = ParseVariant(name);
       if (!v) {
-        std::cerr << "densik-sim: unknown variant '" << name << "' (NONE, A, AB, ABC or all)\n";
+        std::cerr << "densik-sim: unknown variant '" << name
+                  << "' (NONE, A, AB, ABC, BEAM<w>, DFS<n>, BALANCED, EXACT, <mode>-FREE or all)\n";
         return 2;
       }
       variants.push_back(*v);
@@ -326,6 +388,24 @@ int main(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
   const densik::Solver solver(manipulator, densities);
 
+  // The search modes' reachability table, built only when a search mode runs.
+  const bool any_search =
+      std::any_of(variants.begin(), variants.end(), [](const Variant& v) { return v.search; });
+  std::optional<densik::ReachTable> reach;
+  double reach_build_s = 0.0;
+  if (any_search) {
+    densik::ReachTableOptions reach_options;
+    reach_options.cell_size = reach_cell;
+    const auto reach_start = std::chrono::steady_clock::now();
+    reach = densik::ReachTable::Build(manipulator, reach_options);
+    reach_build_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - reach_start).count();
+    std::printf("densik-sim: reachability table %.3f s, %.1f MiB, %d orientation bins\n",
+                reach_build_s, static_cast<double>(reach->memory_bytes()) / (1024.0 * 1024.0),
+                reach->theta_bins());
+  }
+  const densik::Searcher searcher(manipulator, densities, reach ? &*reach : nullptr);
+
   std::vector<densik::ObstacleField> fields;
   fields.reserve(workloads.size());
   for (const Workload& w : workloads) fields.emplace_back(manipulator, w.grid);
@@ -336,10 +416,26 @@ int main(int argc, char** argv) {
     std::vector<Record>& records = records_by_variant[variant.name];
     densik::SolveOptions options;
     options.avoidance = variant.avoidance;
+    densik::SearchOptions search_options = variant.search_options;
+    if (ordered_nodes >= 0 && search_options.mode == densik::SearchMode::kDepthFirst &&
+        search_options.node_budget == 0) {
+      search_options.ordered_nodes = ordered_nodes;
+    }
+    search_options.time_budget =
+        std::chrono::nanoseconds(static_cast<int64_t>(time_budget_ms * 1e6));
     for (size_t m = 0; m < workloads.size(); ++m) {
       const densik::ObstacleField* field = variant.uses_obstacles ? &fields[m] : nullptr;
       const std::vector<Pose2>& targets = workloads[m].targets;
       for (size_t t = 0; t < targets.size(); ++t) {
+        if (variant.search) {
+          const densik::SearchResult r = searcher.Search(targets[t], field, search_options);
+          records.push_back(
+              {static_cast<int>(m), static_cast<int>(t), r.solution.error,
+               r.solution.collision_free,
+               std::chrono::duration<double, std::micro>(r.solution.solve_time).count(),
+               r.verdict});
+          continue;
+        }
         const densik::Solution s = solver.Solve(targets[t], field, options);
         records.push_back({static_cast<int>(m), static_cast<int>(t), s.error, s.collision_free,
                            std::chrono::duration<double, std::micro>(s.solve_time).count()});
@@ -357,6 +453,10 @@ int main(int argc, char** argv) {
     j["maps"] = static_cast<int>(workloads.size());
     j["build_s"] = build_s;
     j["density_bytes"] = densities.memory_bytes();
+    if (reach) {
+      j["reach_build_s"] = reach_build_s;
+      j["reach_bytes"] = reach->memory_bytes();
+    }
     j["peak_rss_bytes"] = PeakRssBytes();
     for (const VariantReport& r : reports) {
       nlohmann::json v;
@@ -368,6 +468,8 @@ int main(int argc, char** argv) {
       v["p99_us"] = r.p99_us;
       v["mean_us"] = r.mean_us;
       v["n"] = r.n;
+      v["unreachable_pct"] = r.unreachable_pct;
+      v["blocked_pct"] = r.blocked_pct;
       j["variants"][r.name] = v;
     }
     std::ofstream out(json_file);
@@ -395,9 +497,11 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < wanted && !converged_on_first_map.empty(); ++k) {
       const Pose2& target = workloads[0].targets[static_cast<size_t>(
           converged_on_first_map[(k * 7919 + 13) % converged_on_first_map.size()])];
+      const densik::ObstacleField* field = shown_variant.uses_obstacles ? &fields[0] : nullptr;
       shown.push_back(
-          {target,
-           solver.Solve(target, shown_variant.uses_obstacles ? &fields[0] : nullptr, options)});
+          {target, shown_variant.search
+                       ? searcher.Search(target, field, shown_variant.search_options).solution
+                       : solver.Solve(target, field, options)});
     }
     std::ofstream out(svg_file);
     out << SvgDrawing(workloads[0], manipulator, shown,

@@ -8,6 +8,8 @@ add_library(densik_core
   src/collision.cc
   src/sectors.cc
   src/solver.cc
+  src/reach.cc
+  src/search.cc
 )
 add_library(densik::core ALIAS densik_core)
 target_include_directories(densik_core PUBLIC

@@ -11,6 +11,7 @@ add_executable(densik_core_tests
   unit/collision_test.cc
   unit/sectors_test.cc
   unit/solver_test.cc
+  unit/search_test.cc
 )
 target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE
