@@ -250,6 +250,70 @@ std::string SvgDrawing(const Workload& workload, const densik::Manipulator& mani
   return svg.str();
 }
 
+// The trade-off of the variants: convergence at the report tolerance against the median
+// time per query (log scale), the p99 as a whisker to the right.
+std::string TradeoffSvg(const std::vector<VariantReport>& reports, const std::string& title) {
+  const double w = 720, h = 420, left = 70, right = 20, top = 40, bottom = 50;
+  double lo = 1e9, hi = 1e-9;
+  for (const VariantReport& r : reports) {
+    lo = std::min(lo, std::max(r.med_us, 0.1));
+    hi = std::max(hi, std::max(r.p99_us, r.med_us));
+  }
+  const double x0 = std::floor(std::log10(lo)), x1 = std::ceil(std::log10(hi));
+  double y_lo = 100.0, y_hi = 0.0;
+  for (const VariantReport& r : reports) {
+    y_lo = std::min(y_lo, r.conv_pct[kReportTolerance]);
+    y_hi = std::max(y_hi, r.conv_pct[kReportTolerance]);
+  }
+  y_lo = std::floor(y_lo / 10.0) * 10.0;
+  y_hi = std::min(100.0, std::ceil(y_hi / 10.0) * 10.0 + 5.0);
+  auto px = [&](double us) {
+    return left +
+           (std::log10(std::max(us, 0.1)) - x0) / std::max(x1 - x0, 1.0) * (w - left - right);
+  };
+  auto py = [&](double pct) {
+    return top + (y_hi - pct) / std::max(y_hi - y_lo, 1.0) * (h - top - bottom);
+  };
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+         "fill='white'/>\n<text x='"
+      << left << "' y='22' font-size='14'>" << title << "</text>\n";
+  for (double e = x0; e <= x1; e += 1.0) {
+    const double x = px(std::pow(10.0, e));
+    svg << "<line x1='" << x << "' y1='" << top << "' x2='" << x << "' y2='" << h - bottom
+        << "' stroke='#ddd'/>\n<text x='" << x - 14 << "' y='" << h - bottom + 16 << "'>"
+        << (e < 3 ? std::to_string(static_cast<int>(std::pow(10.0, e))) + " us"
+                  : std::to_string(static_cast<int>(std::pow(10.0, e - 3))) + " ms")
+        << "</text>\n";
+  }
+  for (double pct = y_lo; pct <= y_hi + 1e-9; pct += 5.0) {
+    const double y = py(pct);
+    svg << "<line x1='" << left << "' y1='" << y << "' x2='" << w - right << "' y2='" << y
+        << "' stroke='#ddd'/>\n<text x='" << left - 40 << "' y='" << y + 4 << "'>" << pct
+        << "%</text>\n";
+  }
+  svg << "<text x='" << left + 150 << "' y='" << h - 12
+      << "'>time per query: median (dot) to p99 (whisker), log scale</text>\n";
+  svg << "<text x='14' y='" << top + 150 << "' transform='rotate(-90 14 " << top + 150
+      << ")'>converged at tolerance " << kToleranceNames[kReportTolerance] << "</text>\n";
+  const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
+                           "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  int c = 0;
+  for (const VariantReport& r : reports) {
+    const char* colour = colours[c++ % 8];
+    const double x = px(r.med_us), x99 = px(r.p99_us), y = py(r.conv_pct[kReportTolerance]);
+    svg << "<line x1='" << x << "' y1='" << y << "' x2='" << x99 << "' y2='" << y << "' stroke='"
+        << colour << "' stroke-width='2'/>\n<line x1='" << x99 << "' y1='" << y - 5 << "' x2='"
+        << x99 << "' y2='" << y + 5 << "' stroke='" << colour
+        << "' stroke-width='2'/>\n<circle cx='" << x << "' cy='" << y << "' r='5' fill='" << colour
+        << "'/>\n<text x='" << x + 6 << "' y='" << y - 8 << "' fill='" << colour << "'>" << r.name
+        << " " << std::round(r.conv_pct[kReportTolerance] * 10.0) / 10.0 << "%</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
 void PrintTable(const std::vector<VariantReport>& reports, double build_s, size_t density_bytes,
                 const densik::Manipulator& manipulator) {
   std::printf("densik-sim: %s, %d modules, density build %.3f s, %.1f MiB\n",
@@ -324,6 +388,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--json", json_file, "write every figure as JSON to this file");
   app.add_option("--svg", svg_file, "draw sample configurations over the first map (SVG)");
+  std::string plot_file;
+  app.add_option("--plot", plot_file,
+                 "plot convergence against time per query for every variant (SVG)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Variant> variants;
@@ -476,6 +543,16 @@ int main(int argc, char** argv) {
     out << j.dump(2) << "\n";
     if (!out) {
       std::cerr << "densik-sim: cannot write " << json_file << "\n";
+      return 1;
+    }
+  }
+
+  if (!plot_file.empty()) {
+    std::ofstream out(plot_file);
+    out << TradeoffSvg(reports, "densik " + manipulator.name() + ": convergence against time (" +
+                                    std::to_string(workloads.size()) + " maps)");
+    if (!out) {
+      std::cerr << "densik-sim: cannot write " << plot_file << "\n";
       return 1;
     }
   }

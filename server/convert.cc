@@ -100,32 +100,25 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   return grpc::Status::OK;
 }
 
-grpc::Status ToSolveOptions(const v1::SolveOptions& options, SolveOptions* out,
-                            bool* outside_occupied) {
-  SolveOptions result;
+grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimits& limits,
+                             SearchOptions* out, bool* outside_occupied) {
+  SolveOptions solve;
   switch (options.avoidance()) {
     case v1::AVOIDANCE_UNSPECIFIED:
     case v1::AVOIDANCE_ABC:
-      result.avoidance = Avoidance::kABC;
+      solve.avoidance = Avoidance::kABC;
       break;
     case v1::AVOIDANCE_NONE:
-      result.avoidance = Avoidance::kNone;
+      solve.avoidance = Avoidance::kNone;
       break;
     case v1::AVOIDANCE_A:
-      result.avoidance = Avoidance::kA;
+      solve.avoidance = Avoidance::kA;
       break;
     case v1::AVOIDANCE_AB:
-      result.avoidance = Avoidance::kAB;
+      solve.avoidance = Avoidance::kAB;
       break;
     default:
       return Invalid("options.avoidance", fmt::format("unknown value {}", options.avoidance()));
-  }
-  switch (options.search_mode()) {
-    case v1::SEARCH_MODE_UNSPECIFIED:
-    case v1::SEARCH_MODE_GREEDY:
-      break;
-    default:
-      return Invalid("options.search_mode", fmt::format("unknown value {}", options.search_mode()));
   }
   if (options.has_tolerance()) {
     const double tolerance = options.tolerance();
@@ -133,9 +126,85 @@ grpc::Status ToSolveOptions(const v1::SolveOptions& options, SolveOptions* out,
       return Invalid("options.tolerance",
                      fmt::format("must be finite and >= 0, got {}", tolerance));
     }
-    result.tolerance = tolerance;
+    solve.tolerance = tolerance;
   }
-  *out = result;
+  SearchPreset preset = limits.default_preset;
+  switch (options.preset()) {
+    case v1::SEARCH_PRESET_UNSPECIFIED:
+      break;
+    case v1::SEARCH_PRESET_FAST:
+      preset = SearchPreset::kFast;
+      break;
+    case v1::SEARCH_PRESET_BALANCED:
+      preset = SearchPreset::kBalanced;
+      break;
+    case v1::SEARCH_PRESET_EXACT:
+      preset = SearchPreset::kExact;
+      break;
+    default:
+      return Invalid("options.preset", fmt::format("unknown value {}", options.preset()));
+  }
+  SearchOptions search = PresetOptions(preset);
+  switch (options.search_mode()) {
+    case v1::SEARCH_MODE_UNSPECIFIED:
+      break;
+    case v1::SEARCH_MODE_GREEDY:
+      search.mode = SearchMode::kGreedy;
+      break;
+    case v1::SEARCH_MODE_DEPTH_FIRST:
+      search.mode = SearchMode::kDepthFirst;
+      break;
+    case v1::SEARCH_MODE_BEAM:
+      search.mode = SearchMode::kBeam;
+      break;
+    default:
+      return Invalid("options.search_mode", fmt::format("unknown value {}", options.search_mode()));
+  }
+  if (options.has_beam_width()) {
+    if (options.beam_width() < 1) {
+      return Invalid("options.beam_width",
+                     fmt::format("must be >= 1, got {}", options.beam_width()));
+    }
+    if (options.beam_width() > limits.max_beam_width) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          fmt::format("options.beam_width: {} exceeds the server's limit of {}",
+                                      options.beam_width(), limits.max_beam_width));
+    }
+    search.beam_width = options.beam_width();
+  }
+  if (options.has_node_budget()) {
+    if (options.node_budget() < 0) {
+      return Invalid("options.node_budget",
+                     fmt::format("must be >= 0 (0: no bound), got {}", options.node_budget()));
+    }
+    search.node_budget = options.node_budget();
+  }
+  if (options.has_ordered_nodes()) {
+    if (options.ordered_nodes() < 0) {
+      return Invalid("options.ordered_nodes",
+                     fmt::format("must be >= 0 (0: all ordered), got {}", options.ordered_nodes()));
+    }
+    search.ordered_nodes = options.ordered_nodes();
+  }
+  double budget_ms = limits.default_time_budget_ms;
+  if (options.has_time_budget_ms()) {
+    budget_ms = options.time_budget_ms();
+    if (!std::isfinite(budget_ms) || budget_ms <= 0.0) {
+      return Invalid("options.time_budget_ms",
+                     fmt::format("must be finite and > 0, got {}", budget_ms));
+    }
+    if (budget_ms > limits.max_time_budget_ms) {
+      return grpc::Status(
+          grpc::StatusCode::RESOURCE_EXHAUSTED,
+          fmt::format("options.time_budget_ms: {} ms exceeds the server's limit of {} ms "
+                      "(--max-time-budget-ms)",
+                      budget_ms, limits.max_time_budget_ms));
+    }
+  }
+  // Every search is bounded in time: no request can hold a worker for longer.
+  search.time_budget = std::chrono::nanoseconds(static_cast<int64_t>(budget_ms * 1e6));
+  search.solve = solve;
+  *out = search;
   *outside_occupied = options.outside_occupied();
   return grpc::Status::OK;
 }
@@ -156,7 +225,8 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
   out->manipulator = request.manipulator();
   if (!request.has_target()) return Invalid("target", "required");
   if (grpc::Status s = ToPose(request.target(), "target", &out->target); !s.ok()) return s;
-  if (grpc::Status s = ToSolveOptions(request.options(), &out->options, &out->outside_occupied);
+  if (grpc::Status s =
+          ToSearchOptions(request.options(), limits, &out->options, &out->outside_occupied);
       !s.ok()) {
     return s;
   }
@@ -183,7 +253,8 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
       return s;
     }
   }
-  if (grpc::Status s = ToSolveOptions(request.options(), &out->options, &out->outside_occupied);
+  if (grpc::Status s =
+          ToSearchOptions(request.options(), limits, &out->options, &out->outside_occupied);
       !s.ok()) {
     return s;
   }
@@ -207,6 +278,20 @@ void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveRespon
   out->set_solve_time_us(std::chrono::duration<double, std::micro>(solution.solve_time).count());
   out->set_outcome(outcome);
   out->set_first_colliding_module(solution.first_colliding_module);
+}
+
+v1::Verdict ToProtoVerdict(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kConverged:
+      return v1::VERDICT_CONVERGED;
+    case Verdict::kNotFound:
+      return v1::VERDICT_NOT_FOUND;
+    case Verdict::kUnreachable:
+      return v1::VERDICT_UNREACHABLE;
+    case Verdict::kBlocked:
+      return v1::VERDICT_BLOCKED;
+  }
+  return v1::VERDICT_UNSPECIFIED;
 }
 
 void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,

@@ -14,6 +14,7 @@
 #include "densik/manipulator.h"
 #include "densik/obstacle_map.h"
 #include "densik/se2.h"
+#include "densik/search.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.pb.h"
@@ -27,6 +28,14 @@ struct RequestLimits {
   int64_t max_grid_cells = int64_t{1} << 24;
   /// Most targets in one SolveBatch.
   int max_batch = 10000;
+  /// The search preset of requests that name none.
+  SearchPreset default_preset = SearchPreset::kBalanced;
+  /// Time budget of a search whose request sets none, in milliseconds (> 0).
+  double default_time_budget_ms = 20.0;
+  /// Largest time budget a request may ask for, in milliseconds.
+  double max_time_budget_ms = 1000.0;
+  /// Widest beam a request may ask for.
+  int max_beam_width = 1024;
 };
 
 /// The obstacles a request names.
@@ -42,7 +51,7 @@ struct SolveQuery {
   std::string manipulator;  ///< Empty = the default.
   Pose2 target;
   ObstacleSpec obstacles;
-  SolveOptions options;
+  SearchOptions options;  ///< The preset resolved, explicit parameters applied.
   bool outside_occupied = false;
 };
 
@@ -51,7 +60,7 @@ struct BatchQuery {
   std::string manipulator;
   std::vector<Pose2> targets;
   ObstacleSpec obstacles;
-  SolveOptions options;
+  SearchOptions options;
   bool outside_occupied = false;
 };
 
@@ -64,9 +73,11 @@ grpc::Status ToPose(const v1::Pose2D& pose, const std::string& field, Pose2* out
 grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
                     const RequestLimits& limits, bool outside_occupied, OccupancyGrid* out);
 
-/// Validates options: known enum values, a finite tolerance >= 0 (unset = 0.2).
-grpc::Status ToSolveOptions(const v1::SolveOptions& options, SolveOptions* out,
-                            bool* outside_occupied);
+/// Validates options: known enum values, a finite tolerance >= 0 (unset = 0.2), search
+/// parameters in range (a time budget above the limit: RESOURCE_EXHAUSTED). The preset (unset:
+/// the limits' default) gives the search options; explicit parameters override them.
+grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimits& limits,
+                             SearchOptions* out, bool* outside_occupied);
 
 /// Parses a map id: 64 lowercase hexadecimal digits.
 grpc::Status ToMapId(const std::string& map_id, const std::string& field, Digest* out);
@@ -83,6 +94,9 @@ void FromPose(const Pose2& pose, v1::Pose2D* out);
 
 /// Fills a response from a solution and its outcome.
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out);
+
+/// The wire value of a verdict.
+v1::Verdict ToProtoVerdict(Verdict verdict);
 
 /// A core grid on the wire (for tools and tests that send maps): origin, resolution, size and
 /// the cells as 0/1 bytes.

@@ -27,11 +27,21 @@ size_t Catalog::density_bytes() const {
   return bytes;
 }
 
-v1::Outcome ClassifyOutcome(const Solution& solution, const Pose2& target,
+void LoadedManipulator::AttachReachTable(ReachTable table) {
+  if (table_searcher_owned_) throw std::logic_error("reach table already attached");
+  reach_ = std::make_unique<const ReachTable>(std::move(table));
+  table_searcher_owned_ = std::make_unique<const Searcher>(manipulator, densities, reach_.get());
+  table_searcher_.store(table_searcher_owned_.get(), std::memory_order_release);
+}
+
+v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
                             const Manipulator& manipulator, double tolerance) {
+  const Solution& solution = result.solution;
   const double distance =
       std::hypot(target.x() - manipulator.base().x(), target.y() - manipulator.base().y());
-  if (distance > manipulator.Reach() + tolerance) return v1::OUTCOME_UNREACHABLE;
+  if (distance > manipulator.Reach() + tolerance || result.verdict == Verdict::kUnreachable) {
+    return v1::OUTCOME_UNREACHABLE;
+  }
   if (solution.converged) return v1::OUTCOME_CONVERGED;
   if (!solution.collision_free) return v1::OUTCOME_COLLISION;
   return v1::OUTCOME_NOT_CONVERGED;
@@ -102,18 +112,28 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
 }
 
 void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
-                      const ObstacleField* obstacles, const SolveOptions& options,
+                      const ObstacleField* obstacles, const SearchOptions& options,
                       v1::SolveResponse* response) {
-  const Solution solution = manipulator.solver.Solve(target, obstacles, options);
+  const SearchResult result = manipulator.searcher().Search(target, obstacles, options);
   const v1::Outcome outcome =
-      ClassifyOutcome(solution, target, manipulator.manipulator, options.tolerance);
+      ClassifyOutcome(result, target, manipulator.manipulator, options.solve.tolerance);
   outcome_counters_[outcome]->Increment();
-  FromSolution(solution, outcome, response);
+  FromSolution(result.solution, outcome, response);
+  response->set_verdict(ToProtoVerdict(result.verdict));
+  response->set_search_nodes(result.nodes);
 }
 
-grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response) {
+grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response,
+                           std::chrono::system_clock::time_point deadline) {
   SolveQuery query;
   if (grpc::Status s = ToSolveQuery(request, limits_, &query); !s.ok()) return s;
+  // The search may not outlive the call: its budget ends at the deadline at the latest.
+  if (deadline != std::chrono::system_clock::time_point::max()) {
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        deadline - std::chrono::system_clock::now());
+    query.options.time_budget =
+        std::max(std::chrono::nanoseconds(1), std::min(query.options.time_budget, left));
+  }
   const LoadedManipulator* manipulator = nullptr;
   if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
   try {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -16,6 +17,8 @@
 #include "convert.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
+#include "densik/reach.h"
+#include "densik/search.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.pb.h"
@@ -25,17 +28,37 @@
 
 namespace densik::server {
 
-/// A manipulator with its section densities and solver. Not movable: the solver refers to
-/// the other two members.
+/// A manipulator with its section densities, solver and searchers. Not movable: the solver
+/// and the searchers refer to the other members.
 struct LoadedManipulator {
   LoadedManipulator(Manipulator m, SectionDensities d)
-      : manipulator(std::move(m)), densities(std::move(d)), solver(manipulator, densities) {}
+      : manipulator(std::move(m)),
+        densities(std::move(d)),
+        solver(manipulator, densities),
+        plain_searcher(manipulator, densities) {}
   LoadedManipulator(const LoadedManipulator&) = delete;
   LoadedManipulator& operator=(const LoadedManipulator&) = delete;
+
+  /// Attaches the reachability table (once, from any thread): searches use it from then on.
+  void AttachReachTable(ReachTable table);
+  /// The searcher with the reachability table once attached; until then one that prunes by
+  /// distance only (as exact, slower).
+  const Searcher& searcher() const {
+    const Searcher* s = table_searcher_.load(std::memory_order_acquire);
+    return s != nullptr ? *s : plain_searcher;
+  }
+  bool has_reach_table() const { return table_searcher_.load(std::memory_order_acquire); }
+  size_t reach_bytes() const { return has_reach_table() ? reach_->memory_bytes() : 0; }
 
   const Manipulator manipulator;
   const SectionDensities densities;
   const Solver solver;
+  const Searcher plain_searcher;
+
+ private:
+  std::unique_ptr<const ReachTable> reach_;
+  std::unique_ptr<const Searcher> table_searcher_owned_;
+  std::atomic<const Searcher*> table_searcher_{nullptr};
 };
 
 /// The manipulators a server holds; the first added is the default. Immutable once published.
@@ -53,9 +76,9 @@ class Catalog {
   std::vector<std::unique_ptr<LoadedManipulator>> manipulators_;
 };
 
-/// The outcome of a solution (OUTCOME_UNREACHABLE when the target position lies farther from
-/// the base than the reach plus the tolerance, whatever the solution).
-v1::Outcome ClassifyOutcome(const Solution& solution, const Pose2& target,
+/// The outcome of a search (OUTCOME_UNREACHABLE when the target position lies farther from
+/// the base than the reach plus the tolerance, or the search proved it unreachable).
+v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
                             const Manipulator& manipulator, double tolerance);
 
 /// Thread-safe: every public function may be called from any thread.
@@ -72,7 +95,10 @@ class Engine {
   /// The published catalog, or nullptr.
   const Catalog* catalog() const { return catalog_.load(std::memory_order_acquire); }
 
-  grpc::Status Solve(const v1::SolveRequest& request, v1::SolveResponse* response);
+  /// @param deadline the call's deadline: it bounds the search's time budget.
+  grpc::Status Solve(const v1::SolveRequest& request, v1::SolveResponse* response,
+                     std::chrono::system_clock::time_point deadline =
+                         std::chrono::system_clock::time_point::max());
 
   /// A validated batch with its obstacles resolved, ready to solve in parallel.
   struct BatchJob {
@@ -103,7 +129,7 @@ class Engine {
   grpc::Status ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
                                 bool outside_occupied, std::shared_ptr<const ObstacleField>* out);
   void SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
-                const ObstacleField* obstacles, const SolveOptions& options,
+                const ObstacleField* obstacles, const SearchOptions& options,
                 v1::SolveResponse* response);
 
   RequestLimits limits_;

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "engine.h"
 #include "server.h"
@@ -58,6 +59,20 @@ int main(int argc, char** argv) {
                  "largest occupancy grid, in cells (also bounds the grid padded for sectors)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  std::string default_preset = "balanced";
+  app.add_option("--default-preset", default_preset,
+                 "search preset of requests that name none: fast (the paper's greedy pass), "
+                 "balanced or exact (docs/BENCHMARKS.md, Search modes)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "balanced", "exact"}));
+  app.add_option("--time-budget-ms", config.limits.default_time_budget_ms,
+                 "time budget of a search whose request sets none (also bounded by its deadline)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-time-budget-ms", config.limits.max_time_budget_ms,
+                 "largest time budget a request may ask for (more: RESOURCE_EXHAUSTED)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--manipulators", config.manipulators,
                  "manipulators to hold, the first the default (paper-P, 2 <= P <= 32)")
       ->delimiter(',')
@@ -75,6 +90,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   config.reflection = !no_reflection;
+  config.limits.default_preset = default_preset == "fast"       ? densik::SearchPreset::kFast
+                                 : default_preset == "balanced" ? densik::SearchPreset::kBalanced
+                                                                : densik::SearchPreset::kExact;
+  if (config.limits.default_time_budget_ms > config.limits.max_time_budget_ms) {
+    std::fprintf(stderr, "densik-server: --time-budget-ms exceeds --max-time-budget-ms\n");
+    return 2;
+  }
   spdlog::set_level(spdlog::level::from_str(log_level));
 
   // Signals are taken synchronously by sigwait below; block them before any thread starts so
@@ -115,11 +137,27 @@ int main(int argc, char** argv) {
                                                     config.metrics_listen, server.metrics_port()),
         config.reflection ? "on" : "off", MiB(ResidentBytes()));
 
+    // The search modes' reachability tables: built while serving (searches prune by
+    // distance alone until then), so that they never delay start-up or a signal.
+    std::thread reach_builder([&server] {
+      try {
+        const double reach_s = server.BuildReachTables();
+        spdlog::info(
+            "densik-server: search tables ready after {:.3f} s more; resident memory "
+            "{:.1f} MiB",
+            reach_s, MiB(ResidentBytes()));
+      } catch (const std::exception& e) {
+        spdlog::error("densik-server: search tables not built ({}); searches prune by distance",
+                      e.what());
+      }
+    });
+
     int signal_number = 0;
     sigwait(&signals, &signal_number);
     spdlog::info("{} received: draining for up to {} s", strsignal(signal_number), drain_seconds);
     const auto drain_start = std::chrono::steady_clock::now();
     server.Shutdown(std::chrono::milliseconds(static_cast<int64_t>(drain_seconds * 1000)));
+    reach_builder.join();
     spdlog::info(
         "densik-server stopped after draining for {:.3f} s",
         std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count());

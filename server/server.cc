@@ -167,6 +167,22 @@ void Server::LoadDensities() {
   }
 }
 
+double Server::BuildReachTables() {
+  const auto start = std::chrono::steady_clock::now();
+  const Catalog* catalog = engine_->catalog();
+  if (catalog == nullptr) throw std::logic_error("server: BuildReachTables before LoadDensities");
+  for (const auto& m : catalog->manipulators()) {
+    const auto one = std::chrono::steady_clock::now();
+    ReachTable table = ReachTable::Build(m->manipulator);
+    const size_t bytes = table.memory_bytes();
+    m->AttachReachTable(std::move(table));
+    spdlog::info("reachability table for {} ready: {:.1f} MiB in {:.3f} s", m->manipulator.name(),
+                 static_cast<double>(bytes) / (1 << 20),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - one).count());
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 void Server::Shutdown(std::chrono::milliseconds drain) {
   if (shut_down_) return;
   shut_down_ = true;

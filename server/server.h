@@ -68,6 +68,10 @@ class Server {
   /// Builds or loads the densities of every manipulator, turns health to SERVING, then writes
   /// the cache files of the densities it built (with a cache folder).
   void LoadDensities();
+  /// Builds each manipulator's reachability table and attaches it (searches run without one,
+  /// slower, until then). Call after LoadDensities; the server keeps serving meanwhile.
+  /// Returns the seconds it took.
+  double BuildReachTables();
 
   /// The bound gRPC port (after Start).
   int port() const { return port_; }

@@ -93,7 +93,7 @@ class BatchReactor final : public grpc::ServerUnaryReactor {
 class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
  public:
   StreamReactor(Engine& engine, ServiceMetrics& metrics, grpc::CallbackServerContext* context)
-      : engine_(engine), metrics_(metrics), peer_(context->peer()) {
+      : engine_(engine), metrics_(metrics), peer_(context->peer()), deadline_(context->deadline()) {
     StartRead(&request_);
   }
 
@@ -104,7 +104,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
     }
     const Clock::time_point start = Clock::now();
     response_.Clear();
-    const grpc::Status status = engine_.Solve(request_, &response_);
+    const grpc::Status status = engine_.Solve(request_, &response_, deadline_);
     metrics_.Record(ServiceMetrics::kSolveStream, status, start, peer_);
     if (!status.ok()) {
       Finish(status);
@@ -131,6 +131,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   Engine& engine_;
   ServiceMetrics& metrics_;
   const std::string peer_;
+  const std::chrono::system_clock::time_point deadline_;  // the stream's
   v1::SolveRequest request_;
   v1::SolveResponse response_;
 };
@@ -233,7 +234,8 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
   if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, context->peer()); !s.ok()) {
     return FinishRejected(s);
   }
-  return FinishUnary(context, ServiceMetrics::kSolve, start, engine_.Solve(*request, response));
+  return FinishUnary(context, ServiceMetrics::kSolve, start,
+                     engine_.Solve(*request, response, context->deadline()));
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackServerContext* context,

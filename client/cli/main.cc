@@ -98,7 +98,32 @@ struct SolveArgs {
   std::string manipulator;
   bool outside_occupied = false;
   std::string svg_file;
+  std::string preset;  // empty: the server's default
+  std::string mode;    // empty: the preset's
+  std::optional<int> beam_width;
+  std::optional<int64_t> node_budget;
+  std::optional<double> time_budget_ms;
 };
+
+densik::v1::SearchPreset ParsePreset(const std::string& name) {
+  if (name == "fast") return densik::v1::SEARCH_PRESET_FAST;
+  if (name == "balanced") return densik::v1::SEARCH_PRESET_BALANCED;
+  if (name == "exact") return densik::v1::SEARCH_PRESET_EXACT;
+  return densik::v1::SEARCH_PRESET_UNSPECIFIED;
+}
+
+densik::v1::SearchMode ParseMode(const std::string& name) {
+  if (name == "greedy") return densik::v1::SEARCH_MODE_GREEDY;
+  if (name == "depth-first") return densik::v1::SEARCH_MODE_DEPTH_FIRST;
+  if (name == "beam") return densik::v1::SEARCH_MODE_BEAM;
+  return densik::v1::SEARCH_MODE_UNSPECIFIED;
+}
+
+// "CONVERGED" from VERDICT_CONVERGED.
+std::string VerdictText(densik::v1::Verdict verdict) {
+  const std::string name = densik::v1::Verdict_Name(verdict);
+  return name.rfind("VERDICT_", 0) == 0 ? name.substr(8) : name;
+}
 
 int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::optional<densik::OccupancyGrid> grid;
@@ -119,6 +144,11 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   settings.avoidance = ParseAvoidance(a.avoidance);
   settings.tolerance = a.tolerance;
   settings.outside_occupied = a.outside_occupied;
+  settings.preset = ParsePreset(a.preset);
+  settings.search_mode = ParseMode(a.mode);
+  settings.beam_width = a.beam_width;
+  settings.node_budget = a.node_budget;
+  settings.time_budget_ms = a.time_budget_ms;
   const densik::Pose2 target(a.x, a.y, a.theta);
 
   densik::Client client(g.server);
@@ -154,6 +184,8 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
     json out = {{"status", "OK"},
                 {"target", PoseJson(target)},
                 {"outcome", densik::OutcomeName(result.outcome)},
+                {"verdict", VerdictText(result.verdict)},
+                {"search_nodes", result.search_nodes},
                 {"converged", s.converged},
                 {"collision_free", s.collision_free},
                 {"first_colliding_module", s.first_colliding_module},
@@ -176,6 +208,8 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
               s.collision_free
                   ? "collision-free"
                   : ("module " + std::to_string(s.first_colliding_module) + " collides").c_str());
+  std::printf("verdict     %s (%lld partial chains searched after the greedy pass)\n",
+              VerdictText(result.verdict).c_str(), static_cast<long long>(result.search_nodes));
   std::cout << "end pose    " << PoseText(s.end_effector) << "\n";
   std::cout << "states     ";
   for (int state : s.states) std::cout << " " << state;
@@ -331,6 +365,25 @@ int main(int argc, char** argv) {
   solve_cmd->add_flag("--outside-occupied", solve.outside_occupied,
                       "space outside the grid counts as occupied");
   solve_cmd->add_option("--svg", solve.svg_file, "write a drawing of the arm over the map");
+  solve_cmd
+      ->add_option("--preset", solve.preset,
+                   "search preset: fast, balanced or exact (default: the server's)")
+      ->check(CLI::IsMember({"fast", "balanced", "exact"}));
+  solve_cmd
+      ->add_option("--mode", solve.mode,
+                   "search mode: greedy, depth-first or beam (default: "
+                   "the preset's)")
+      ->check(CLI::IsMember({"greedy", "depth-first", "beam"}));
+  solve_cmd->add_option("--beam-width", solve.beam_width, "beam mode: chains kept per module")
+      ->check(CLI::PositiveNumber);
+  solve_cmd
+      ->add_option("--node-budget", solve.node_budget,
+                   "depth-first: most expansions (0: none but time)")
+      ->check(CLI::NonNegativeNumber);
+  solve_cmd
+      ->add_option("--time-budget-ms", solve.time_budget_ms,
+                   "search time budget (default: the server's)")
+      ->check(CLI::PositiveNumber);
 
   std::string info_name;
   CLI::App* info_cmd = app.add_subcommand("info", "the manipulators the server holds");

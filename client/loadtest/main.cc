@@ -51,6 +51,7 @@ struct Config {
   bool compare_ping = false;
   int batch_size = 1000;
   std::string avoidance = "ABC";
+  std::string preset = "fast";
   double timeout_s = 10;
   double time_limit_s = 600;
   int64_t max_requests = 50'000'000;
@@ -604,6 +605,11 @@ int main(int argc, char** argv) {
   app.add_option("--batch-size", config.batch_size, "targets per SolveBatch")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--preset", config.preset,
+                 "search preset of every solve: fast (the paper's greedy pass), balanced, exact "
+                 "or server (the server's default)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "balanced", "exact", "server"}));
   app.add_option("--avoidance", config.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
       ->check(CLI::IsMember({"NONE", "A", "AB", "ABC"}));
@@ -645,6 +651,10 @@ int main(int argc, char** argv) {
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
   w.settings.avoidance = ParseAvoidance(config.avoidance);
+  w.settings.preset = config.preset == "fast"       ? densik::v1::SEARCH_PRESET_FAST
+                      : config.preset == "balanced" ? densik::v1::SEARCH_PRESET_BALANCED
+                      : config.preset == "exact"    ? densik::v1::SEARCH_PRESET_EXACT
+                                                    : densik::v1::SEARCH_PRESET_UNSPECIFIED;
   std::optional<densik::OccupancyGrid> grid;
   try {
     if (!config.map_file.empty()) grid = densik::LoadMapServerMap(config.map_file);

@@ -44,6 +44,11 @@ void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
   out->set_avoidance(ToProtoAvoidance(settings.avoidance));
   out->set_tolerance(settings.tolerance);
   out->set_outside_occupied(settings.outside_occupied);
+  out->set_preset(settings.preset);
+  out->set_search_mode(settings.search_mode);
+  if (settings.beam_width) out->set_beam_width(*settings.beam_width);
+  if (settings.node_budget) out->set_node_budget(*settings.node_budget);
+  if (settings.time_budget_ms) out->set_time_budget_ms(*settings.time_budget_ms);
 }
 
 template <typename Request>
@@ -289,6 +294,8 @@ SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response
   s.converged = response.converged();
   s.solve_time = std::chrono::nanoseconds(std::llround(response.solve_time_us() * 1000.0));
   out.outcome = response.outcome();
+  out.verdict = response.verdict();
+  out.search_nodes = response.search_nodes();
   return out;
 }
 

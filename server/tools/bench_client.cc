@@ -190,6 +190,9 @@ int main(int argc, char** argv) {
         request.mutable_target()->set_y(target.y());
         request.mutable_target()->set_theta(target.theta());
         request.mutable_options()->set_avoidance(variant.wire);
+        // The paper's pass, whatever the server's default preset: the in-process comparison
+        // (--verify) runs the core Solver.
+        request.mutable_options()->set_preset(densik::v1::SEARCH_PRESET_FAST);
         if (variant.uses_obstacles) request.set_map_id(map_ids[m]);
         v1::SolveResponse response;
         const Clock::time_point start = Clock::now();

@@ -9,6 +9,7 @@ add_executable(densik_integration_tests
   validation_test.cc
   startup_cache_test.cc
   shutdown_test.cc
+  search_service_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
   densik::service densik::proto densik::core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
@@ -17,7 +18,7 @@ target_compile_definitions(densik_integration_tests PRIVATE
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>")
 add_dependencies(densik_integration_tests densik-server)
 
-foreach(suite ServiceTest ValidationTest StartupTest CacheTest ShutdownTest)
+foreach(suite ServiceTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest)
   add_test(NAME integration.${suite}
            COMMAND densik_integration_tests --gtest_filter=${suite}.*)
   set_tests_properties(integration.${suite} PROPERTIES TIMEOUT 300 LABELS integration)

@@ -37,6 +37,9 @@ inline server::ServerConfig TestConfig() {
   config.listen = "127.0.0.1:0";
   config.metrics_listen = "127.0.0.1:0";
   config.threads = 2;
+  // The paper's greedy pass, so that answers compare with the core Solver exactly; the search
+  // presets have tests of their own (search_service_test.cc).
+  config.limits.default_preset = SearchPreset::kFast;
   return config;
 }
 
@@ -129,7 +132,10 @@ inline void ExpectConsistent(const v1::SolveResponse& r, const Pose2& target,
   EXPECT_EQ(r.first_colliding_module(), colliding);
   EXPECT_EQ(r.collision_free(), colliding < 0);
   EXPECT_EQ(r.converged(), colliding < 0 && r.error() <= tolerance);
-  const bool unreachable = std::hypot(target.x(), target.y()) > reach + tolerance;
+  // Out of reach by distance, or proved unreachable by the search (checked by the tests of
+  // the verdicts themselves).
+  const bool unreachable = std::hypot(target.x(), target.y()) > reach + tolerance ||
+                           r.verdict() == v1::VERDICT_UNREACHABLE;
   const v1::Outcome expected = unreachable      ? v1::OUTCOME_UNREACHABLE
                                : r.converged()  ? v1::OUTCOME_CONVERGED
                                : colliding >= 0 ? v1::OUTCOME_COLLISION

@@ -91,6 +91,14 @@ struct SolveSettings {
   Avoidance avoidance = Avoidance::kABC;
   double tolerance = kDefaultTolerance;  ///< On the error of eq. 15, length units; >= 0.
   bool outside_occupied = false;         ///< Whether space outside the grid is occupied.
+  /// Search preset: UNSPECIFIED = the server's default (see densik-server --default-preset).
+  v1::SearchPreset preset = v1::SEARCH_PRESET_UNSPECIFIED;
+  /// UNSPECIFIED = the preset's mode.
+  v1::SearchMode search_mode = v1::SEARCH_MODE_UNSPECIFIED;
+  /// Explicit search parameters; unset = the preset's (see SolveOptions in the proto).
+  std::optional<int> beam_width;
+  std::optional<int64_t> node_budget;
+  std::optional<double> time_budget_ms;
 };
 
 /// How an ObstacleMap travels.
@@ -134,6 +142,9 @@ struct SolveResult {
   v1::Outcome outcome = v1::OUTCOME_UNSPECIFIED;
   /// Whether the client uploaded the map (or fell back to inline) to answer this call.
   bool map_uploaded = false;
+  /// What the server's search proved (converged, not found, unreachable, blocked).
+  v1::Verdict verdict = v1::VERDICT_UNSPECIFIED;
+  int64_t search_nodes = 0;  ///< Partial chains the search expanded after its greedy pass.
   bool ok() const { return status.ok(); }
 };
 
