@@ -8,6 +8,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 add_library(densik_client
   src/client.cc
   src/map_digest.cc
+  src/tls.cc
 )
 add_library(densik::client ALIAS densik_client)
 target_include_directories(densik_client PUBLIC

@@ -217,7 +217,7 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target,
               static_cast<int>(options.min_reconnect_backoff.count()));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
               static_cast<int>(options.max_reconnect_backoff.count()));
-  return grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
+  return CreateChannel(target, options.tls, std::move(args));
 }
 
 ObstacleMap::ObstacleMap(const OccupancyGrid& grid, MapTransfer transfer)

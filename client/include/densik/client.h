@@ -25,6 +25,8 @@
 #include <vector>
 
 #include <grpcpp/channel.h>
+#include <grpcpp/security/credentials.h>
+#include <grpcpp/support/channel_arguments.h>
 #include <grpcpp/support/status.h>
 
 #include "densik/obstacle_map.h"
@@ -56,6 +58,43 @@ struct RetryPolicy {
   double backoff_multiplier = 2.0;
 };
 
+/// Transport security of a channel (TLS, or mutual TLS with a client certificate). The PEM
+/// contents, not file names: TlsOptions::FromFiles reads them from files.
+struct TlsOptions {
+  bool enabled = false;  ///< false: plaintext (every other field is ignored).
+  /// PEM CA certificate(s) that the server's certificate must chain to; empty: gRPC's default
+  /// roots (GRPC_DEFAULT_SSL_ROOTS_FILE_PATH, else the system's).
+  std::string root_certs;
+  /// PEM client certificate chain and its private key, for servers that require client
+  /// certificates (mTLS). Both or neither.
+  std::string cert_chain;
+  std::string private_key;
+  /// The name checked against the server's certificate instead of the target's host
+  /// (gRPC's ssl_target_name_override), e.g. when dialling an IP address the certificate does
+  /// not name. Empty: the target's host.
+  std::string server_name_override;
+
+  /// TLS options from PEM files; an empty path leaves its field empty.
+  /// @throws std::runtime_error naming the file when one cannot be read or is empty.
+  static TlsOptions FromFiles(const std::string& root_certs_file,
+                              const std::string& cert_chain_file = "",
+                              const std::string& private_key_file = "",
+                              std::string server_name_override = "");
+};
+
+/// The contents of a PEM file ("" for an empty path).
+/// @throws std::runtime_error naming the file when it cannot be read or is empty.
+std::string ReadPemFile(const std::string& path);
+
+/// The channel credentials of `tls`: grpc::SslCredentials when enabled, else insecure.
+/// @throws std::invalid_argument when only one of cert_chain and private_key is set.
+std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOptions& tls);
+
+/// Creates a channel with the credentials of `tls` (and its server-name override added to
+/// `args`). Every densik tool makes its channels through this or MakeChannel.
+std::shared_ptr<grpc::Channel> CreateChannel(const std::string& target, const TlsOptions& tls,
+                                             grpc::ChannelArguments args = {});
+
 /// Options of a Client and its channel.
 struct ClientOptions {
   /// Deadline of a unary call made without one: now + timeout.
@@ -72,6 +111,8 @@ struct ClientOptions {
   /// again within the retry window.
   std::chrono::milliseconds min_reconnect_backoff{100};
   std::chrono::milliseconds max_reconnect_backoff{1000};
+  /// Plaintext by default; see TlsOptions.
+  TlsOptions tls;
 };
 
 /// The service config JSON a Client installs on its channel: loadBalancingConfig from
