@@ -24,6 +24,7 @@ add_library(densik_service
   service.cc
   sha256.cc
   thread_pool.cc
+  tls.cc
 )
 add_library(densik::service ALIAS densik_service)
 target_include_directories(densik_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -66,9 +66,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--metrics", config.metrics_listen,
-                 "Prometheus endpoint HOST:PORT serving /metrics (empty: none)")
+                 "Prometheus endpoint serving /metrics (empty: none); a bare PORT binds 127.0.0.1, "
+                 "all interfaces take an explicit 0.0.0.0:PORT or [::]:PORT")
       ->capture_default_str();
   app.add_flag("--no-reflection", no_reflection, "turn gRPC server reflection off");
+  app.add_option("--tls-cert", config.tls.cert_file,
+                 "TLS: the server's certificate chain (PEM); needs --tls-key");
+  app.add_option("--tls-key", config.tls.key_file, "TLS: the server's private key (PEM)");
+  app.add_option("--tls-client-ca", config.tls.client_ca_file,
+                 "mutual TLS: require client certificates signed by these CA(s) (PEM)");
   app.add_option("--drain-seconds", drain_seconds,
                  "on SIGINT/SIGTERM, how long in-flight calls may take to finish")
       ->capture_default_str()
@@ -90,9 +96,10 @@ int main(int argc, char** argv) {
     densik::server::Server server(config);
     server.Start();
     spdlog::info(
-        "densik-server {} listening on {} (port {}), health NOT_SERVING until the "
+        "densik-server {} listening on {} (port {}, {}), health NOT_SERVING until the "
         "densities are resident",
-        DENSIK_VERSION, config.listen, server.port());
+        DENSIK_VERSION, config.listen, server.port(),
+        densik::server::TransportDescription(config.tls));
     server.LoadDensities();
     const double ready_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -104,15 +111,16 @@ int main(int argc, char** argv) {
                       o.from_cache ? "loaded from cache" : "built", o.seconds);
     }
     spdlog::info(
-        "densik-server {} SERVING on port {} after {:.3f} s: gRPC {}, protobuf {}; "
+        "densik-server {} SERVING on port {} after {:.3f} s: {}; gRPC {}, protobuf {}; "
         "manipulators: {}; {} worker threads; metrics {}; reflection {}; resident memory "
         "{:.1f} MiB",
-        DENSIK_VERSION, server.port(), ready_s, grpc::Version(),
-        google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION), manipulators,
-        server.config().threads,
-        config.metrics_listen.empty() ? std::string("off")
-                                      : fmt::format("http://{}/metrics (port {})",
-                                                    config.metrics_listen, server.metrics_port()),
+        DENSIK_VERSION, server.port(), ready_s, densik::server::TransportDescription(config.tls),
+        grpc::Version(), google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION),
+        manipulators, server.config().threads,
+        server.config().metrics_listen.empty()
+            ? std::string("off")
+            : fmt::format("http://{}/metrics (port {})", server.config().metrics_listen,
+                          server.metrics_port()),
         config.reflection ? "on" : "off", MiB(ResidentBytes()));
 
     int signal_number = 0;

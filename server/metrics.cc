@@ -1,5 +1,6 @@
 #include "metrics.h"
 
+#include <arpa/inet.h>
 #include <civetweb.h>
 
 #include <algorithm>
@@ -172,10 +173,46 @@ std::string MetricsRegistry::Expose() const {
   return out.str();
 }
 
+std::string MetricsListenAddress(const std::string& listen) {
+  const auto fail = [&](const std::string& why) {
+    throw std::invalid_argument("--metrics '" + listen + "': " + why +
+                                " (expected PORT, 127.0.0.1:PORT, 0.0.0.0:PORT or [::1]:PORT)");
+  };
+  std::string host;
+  std::string port = listen;
+  if (listen.starts_with('[')) {
+    const size_t close = listen.find("]:");
+    if (close == std::string::npos) fail("an IPv6 address in brackets needs ':PORT'");
+    host = listen.substr(1, close - 1);
+    port = listen.substr(close + 2);
+    in6_addr address6{};
+    if (inet_pton(AF_INET6, host.c_str(), &address6) != 1) fail("not an IPv6 address");
+  } else if (const size_t colon = listen.rfind(':'); colon != std::string::npos) {
+    host = listen.substr(0, colon);
+    port = listen.substr(colon + 1);
+    if (host.empty() || host == "localhost") host = "127.0.0.1";
+    in_addr address4{};
+    if (inet_pton(AF_INET, host.c_str(), &address4) != 1) {
+      fail(host.find(':') != std::string::npos ? "IPv6 addresses go in brackets"
+                                               : "the host must be an IP address or localhost");
+    }
+  } else {
+    host = "127.0.0.1";  // a bare port: loopback only
+  }
+  if (port.empty() || port.size() > 5 ||
+      !std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+      std::stoi(port) > 65535) {
+    fail("the port must be a number from 0 to 65535");
+  }
+  const std::string bound_port = std::to_string(std::stoi(port));
+  return listen.starts_with('[') ? "[" + host + "]:" + bound_port : host + ":" + bound_port;
+}
+
 MetricsHttpServer::MetricsHttpServer(const MetricsRegistry& registry, const std::string& listen)
     : registry_(registry) {
   mg_init_library(0);
-  // civetweb takes "HOST:PORT", "[V6HOST]:PORT" or a bare port (all interfaces).
+  // civetweb takes "HOST:PORT", "[V6HOST]:PORT" or a bare port (all interfaces): Server passes
+  // the address through MetricsListenAddress first, so a bare port never reaches it.
   const char* options[] = {"listening_ports", listen.c_str(), "num_threads", "2", nullptr};
   mg_callbacks callbacks{};
   context_ = mg_start(&callbacks, nullptr, options);

@@ -119,6 +119,12 @@ class MetricsRegistry {
 };
 
 /// Serves GET /metrics from a registry over HTTP (civetweb, two threads).
+/// The address the metrics endpoint binds for a --metrics value: a bare port, ":PORT" or
+/// "localhost:PORT" give "127.0.0.1:PORT" (loopback only); "A.B.C.D:PORT" and "[V6]:PORT" are
+/// kept, so that listening on every interface takes an explicit "0.0.0.0:PORT" or "[::]:PORT".
+/// @throws std::invalid_argument on anything else (host names, lists, civetweb's suffixes).
+std::string MetricsListenAddress(const std::string& listen);
+
 class MetricsHttpServer {
  public:
   /// @param listen "HOST:PORT" (port 0 picks a free one); IPv6 hosts in brackets.

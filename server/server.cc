@@ -2,6 +2,7 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/impl/server_builder_option.h>
 #include <spdlog/spdlog.h>
 
 #include <charconv>
@@ -16,6 +17,25 @@
 namespace densik::server {
 
 namespace {
+
+// Server reflection for this server alone. Loading gRPC's reflection library registers its
+// plugin for every ServerBuilder of the process (a static initializer), which would serve
+// reflection even with `reflection` off; this option removes that plugin, and adds one of
+// its own when reflection is on.
+class ReflectionOption : public grpc::ServerBuilderOption {
+ public:
+  explicit ReflectionOption(bool enabled) : enabled_(enabled) {}
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    const std::string name = grpc::reflection::ProtoServerReflectionPlugin().name();
+    std::erase_if(*plugins, [&](const auto& plugin) { return plugin->name() == name; });
+    if (enabled_)
+      plugins->push_back(std::make_unique<grpc::reflection::ProtoServerReflectionPlugin>());
+  }
+
+ private:
+  bool enabled_;
+};
 
 int ResolveThreads(int threads) {
   if (threads > 0) return threads;
@@ -45,6 +65,10 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
     manipulators_.push_back(MakeNamedManipulator(name));
   }
   config_.threads = ResolveThreads(config_.threads);
+  if (!config_.metrics_listen.empty()) {
+    config_.metrics_listen = MetricsListenAddress(config_.metrics_listen);
+  }
+  credentials_ = MakeServerCredentials(config_.tls);  // checks the TLS files before anything
   metrics_ = std::make_unique<MetricsRegistry>();
   service_metrics_ = std::make_unique<ServiceMetrics>(*metrics_);
   engine_ =
@@ -96,9 +120,9 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 
 void Server::Start() {
-  if (config_.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.SetOption(std::make_unique<ReflectionOption>(config_.reflection));
+  builder.AddListeningPort(config_.listen, credentials_, &port_);
   builder.SetMaxReceiveMessageSize(config_.max_message_bytes);
   builder.SetMaxSendMessageSize(config_.max_message_bytes);
   builder.RegisterService(service_.get());

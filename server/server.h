@@ -11,10 +11,12 @@
 
 #include "convert.h"
 #include "density_cache.h"
+#include "tls.h"
 
 namespace grpc {
 class Server;
-}
+class ServerCredentials;
+}  // namespace grpc
 
 namespace densik::server {
 
@@ -35,8 +37,11 @@ struct ServerConfig {
   size_t map_cache_bytes = size_t{256} << 20;
   int max_message_bytes = 64 << 20;  ///< Largest request or response.
   RequestLimits limits;
-  std::string metrics_listen = "127.0.0.1:9464";  ///< Empty = no metrics endpoint.
+  /// Empty = no metrics endpoint. A bare port (or ":PORT", "localhost:PORT") binds 127.0.0.1
+  /// only; every other interface needs its address ("0.0.0.0:PORT", "[::]:PORT").
+  std::string metrics_listen = "127.0.0.1:9464";
   bool reflection = true;
+  TlsConfig tls;  ///< No file: plaintext.
   /// Manipulators to hold, the first the default: "paper-P" for P in 2..32.
   std::vector<std::string> manipulators = {"paper-17"};
 };
@@ -56,7 +61,8 @@ Manipulator MakeNamedManipulator(const std::string& name);
 
 class Server {
  public:
-  /// @throws std::invalid_argument on a bad configuration (e.g. unknown manipulator).
+  /// @throws std::invalid_argument on a bad configuration (e.g. unknown manipulator, a TLS
+  ///         file that cannot be used, a malformed metrics address).
   explicit Server(ServerConfig config);
   ~Server();
   Server(const Server&) = delete;
@@ -91,6 +97,7 @@ class Server {
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<HealthService> health_;
   std::unique_ptr<InverseKinematicsService> service_;
+  std::shared_ptr<grpc::ServerCredentials> credentials_;
   std::unique_ptr<grpc::Server> grpc_server_;
   std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::vector<DensityOrigin> origins_;
