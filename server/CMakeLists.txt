@@ -40,7 +40,9 @@ target_link_libraries(densik-server PRIVATE densik::service CLI11::CLI11 spdlog:
 # Tools for scripts: wait for SERVING; run the paper's experiment through the server.
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(densik-health-probe tools/health_probe.cc)
-target_link_libraries(densik-health-probe PRIVATE densik::proto CLI11::CLI11)
+# Their channels (and TLS flags) come from the client library (client/).
+target_link_libraries(densik-health-probe PRIVATE densik::client densik_client_tools
+                                                  CLI11::CLI11)
 add_executable(densik-bench-client tools/bench_client.cc)
 target_link_libraries(densik-bench-client PRIVATE
-  densik::core densik::proto CLI11::CLI11 nlohmann_json::nlohmann_json)
+  densik::core densik::client densik_client_tools CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 //   densik-cli [--server ADDR] info [--manipulator NAME]
 //   densik-cli [--server ADDR] health
 //   densik-cli [--server ADDR] put-map FILE.yaml
+//   TLS: [--tls-ca CA.pem] [--tls-cert CLIENT.pem --tls-key CLIENT.key] [--tls-server-name N]
 //
 // Exit codes: 0 success, 1 a local file could not be read or written, 2 usage, 3 the server is
 // unavailable (or the deadline passed, or it is not SERVING), 4 the server answered an error.
@@ -24,6 +25,7 @@
 #include "densik/map_io.h"
 #include "grid_source.h"
 #include "svg.h"
+#include "tls_flags.h"
 
 namespace {
 
@@ -35,7 +37,15 @@ struct GlobalOptions {
   std::string server = "127.0.0.1:50051";
   double timeout_s = 10.0;
   bool json = false;
+  densik::tools::TlsFlags tls;
 };
+
+// The client's options: TLS from the flags (the files are read here).
+densik::ClientOptions ClientOptionsOf(const GlobalOptions& g) {
+  densik::ClientOptions options;
+  options.tls = g.tls.Load();
+  return options;
+}
 
 int ExitFor(const grpc::Status& status) {
   switch (status.error_code()) {
@@ -54,7 +64,9 @@ int Fail(const GlobalOptions& g, const std::string& what, const grpc::Status& st
   std::cerr << "densik-cli: " << what << " failed: " << densik::StatusCodeName(status.error_code())
             << ": " << status.error_message();
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    std::cerr << " (is densik-server running on " << g.server << "?)";
+    std::cerr << " (is densik-server running on " << g.server
+              << (g.tls.enabled() ? ", with TLS and a certificate this client trusts?)"
+                                  : ", without TLS?)");
   }
   std::cerr << "\n";
   if (g.json) {
@@ -121,7 +133,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   settings.outside_occupied = a.outside_occupied;
   const densik::Pose2 target(a.x, a.y, a.theta);
 
-  densik::Client client(g.server);
+  densik::Client client(g.server, ClientOptionsOf(g));
   const auto start = std::chrono::steady_clock::now();
   const densik::SolveResult result = client.Solve(target, map, settings, DeadlineOf(g));
   const double round_trip_us =
@@ -190,7 +202,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
 }
 
 int RunInfo(const GlobalOptions& g, const std::string& name) {
-  densik::Client client(g.server);
+  densik::Client client(g.server, ClientOptionsOf(g));
   std::vector<densik::v1::Manipulator> manipulators;
   if (name.empty()) {
     densik::ManipulatorListResult list = client.ListManipulators(DeadlineOf(g));
@@ -243,7 +255,7 @@ int RunInfo(const GlobalOptions& g, const std::string& name) {
 }
 
 int RunHealth(const GlobalOptions& g) {
-  densik::Client client(g.server);
+  densik::Client client(g.server, ClientOptionsOf(g));
   const densik::HealthResult health =
       client.Health(densik::kInverseKinematicsService, DeadlineOf(g));
   if (!health.ok()) return Fail(g, "Health", health.status);
@@ -265,7 +277,7 @@ int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismat
     std::cerr << "densik-cli: " << e.what() << "\n";
     return kLocalError;
   }
-  densik::Client client(g.server);
+  densik::Client client(g.server, ClientOptionsOf(g));
   const densik::PutMapResult put = client.PutObstacleMap(*map, DeadlineOf(g));
   if (!put.ok()) return Fail(g, "PutObstacleMap", put.status);
   const bool digest_matches = put.map_id == map->id();
@@ -300,6 +312,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_flag("--json", g.json, "print JSON instead of text");
+  densik::tools::AddTlsFlags(app, g.tls);
   app.require_subcommand(1);
 
   SolveArgs solve;

@@ -25,6 +25,7 @@
 #include "densik/map_io.h"
 #include "grid_source.h"
 #include "stats.h"
+#include "tls_flags.h"
 
 namespace {
 
@@ -628,6 +629,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", config.quiet, "no progress line");
+  densik::tools::TlsFlags tls;
+  densik::tools::AddTlsFlags(app, tls);
   try {
     app.parse(argc, argv);
     if (config.requests == 0 && config.duration_s == 0) {
@@ -640,6 +643,12 @@ int main(int argc, char** argv) {
   Workload w;
   densik::ClientOptions client_options;
   client_options.timeout = std::chrono::milliseconds(static_cast<int64_t>(config.timeout_s * 1e3));
+  try {
+    client_options.tls = tls.Load();
+  } catch (const std::exception& e) {
+    std::cerr << "densik-loadtest: " << e.what() << "\n";
+    return 1;
+  }
   densik::Client client(config.server, client_options);
   w.client = &client;
   w.batch_size = config.batch_size;

@@ -17,12 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "densik/client.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "tls_flags.h"
 
 namespace {
 
@@ -112,6 +114,8 @@ int main(int argc, char** argv) {
   app.add_flag("--verify", verify,
                "compare every answer with the core solver in-process (paper-17)");
   app.add_option("--json", json_file, "write the figures as JSON");
+  densik::tools::TlsFlags tls_flags;
+  densik::tools::AddTlsFlags(app, tls_flags);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Variant> variants;
@@ -127,7 +131,9 @@ int main(int argc, char** argv) {
 
   std::vector<densik::OccupancyGrid> maps;
   std::vector<std::vector<densik::Pose2>> targets_per_map;
+  densik::TlsOptions tls;
   try {
+    tls = tls_flags.Load();
     const std::vector<densik::Pose2> targets = densik::LoadTargetsCsv(targets_file);
     for (const std::string& file : map_files) {
       maps.push_back(densik::LoadMapServerMap(file));
@@ -145,8 +151,7 @@ int main(int argc, char** argv) {
 
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(64 << 20);
-  auto stub = v1::InverseKinematics::NewStub(
-      grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+  auto stub = v1::InverseKinematics::NewStub(densik::CreateChannel(server, tls, args));
   std::vector<std::string> map_ids;
   for (size_t m = 0; m < maps.size(); ++m) {
     v1::PutObstacleMapRequest put;

@@ -8,7 +8,9 @@
 #include <string>
 #include <thread>
 
+#include "densik/client.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "tls_flags.h"
 
 int main(int argc, char** argv) {
   std::string server = "127.0.0.1:50051";
@@ -24,7 +26,16 @@ int main(int argc, char** argv) {
   app.add_option("--interval", interval_s, "seconds between checks")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  densik::tools::TlsFlags tls_flags;
+  densik::tools::AddTlsFlags(app, tls_flags);
   CLI11_PARSE(app, argc, argv);
+  densik::TlsOptions tls;
+  try {
+    tls = tls_flags.Load();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "densik-health-probe: %s\n", e.what());
+    return 2;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   const auto give_up = start + std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
@@ -36,8 +47,7 @@ int main(int argc, char** argv) {
     // (1 s and growing) before it tries again.
     grpc::ChannelArguments args;
     args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
-    auto stub = grpc::health::v1::Health::NewStub(
-        grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+    auto stub = grpc::health::v1::Health::NewStub(densik::CreateChannel(server, tls, args));
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
     grpc::health::v1::HealthCheckRequest request;
