@@ -20,10 +20,20 @@ services:
     ports:
       - "127.0.0.1:50051:50051"
       - "127.0.0.1:9464:9464"
+    # Mutual TLS (docs/SECURITY.md): mount the certificates, add the server flags, and give the
+    # health check and the load test the client flags (the key readable by uid 10001).
+    # volumes:
+    #   - ./tls:/etc/densik/tls:ro
+    # command: ["--log-level", "info",
+    #           "--tls-cert", "/etc/densik/tls/server.pem", "--tls-key", "/etc/densik/tls/server.key",
+    #           "--tls-client-ca", "/etc/densik/tls/ca.pem"]
     # More than the server's 10 s drain deadline, so that SIGTERM drains before SIGKILL.
     stop_grace_period: 15s
     healthcheck:
       test: ["CMD", "densik-cli", "--server", "127.0.0.1:50051", "--timeout", "2", "health"]
+      # With TLS: ["CMD", "densik-cli", "--server", "127.0.0.1:50051", "--timeout", "2",
+      #            "--tls-ca", "/etc/densik/tls/ca.pem", "--tls-cert", "/etc/densik/tls/client.pem",
+      #            "--tls-key", "/etc/densik/tls/client.key", "health"]
       interval: 2s
       timeout: 3s
       retries: 3
@@ -47,3 +57,8 @@ services:
       - --circles=12
       - --compare-ping
       - --quiet
+      # With TLS (and the same volume as the server): the server's certificate must name
+      # "densik", or add --tls-server-name with a name it has.
+      # - --tls-ca=/etc/densik/tls/ca.pem
+      # - --tls-cert=/etc/densik/tls/client.pem
+      # - --tls-key=/etc/densik/tls/client.key

@@ -51,6 +51,10 @@ spec:
             - --map-cache-bytes=67108864
             - --max-message-bytes=16777216
             - --log-level=info
+            # Mutual TLS (docs/SECURITY.md): the Secret densik-tls mounted below.
+            # - --tls-cert=/etc/densik/tls/server.pem
+            # - --tls-key=/etc/densik/tls/server.key
+            # - --tls-client-ca=/etc/densik/tls/ca.pem
           ports:
             - name: grpc
               containerPort: 50051
@@ -64,7 +68,13 @@ spec:
               cpu: "2"
               memory: 256Mi
           # Native gRPC probes (Kubernetes >= 1.24) on grpc.health.v1: SERVING only once the
-          # densities are resident, NOT_SERVING as soon as a drain starts.
+          # densities are resident, NOT_SERVING as soon as a drain starts. They speak plaintext:
+          # with TLS, replace each with an exec probe, e.g.
+          #   exec:
+          #     command: ["densik-cli", "--server", "127.0.0.1:50051", "--timeout", "2",
+          #               "--tls-ca", "/etc/densik/tls/ca.pem",
+          #               "--tls-cert", "/etc/densik/tls/probe.pem",
+          #               "--tls-key", "/etc/densik/tls/probe.key", "health"]
           startupProbe:
             grpc:
               port: 50051
@@ -91,8 +101,19 @@ spec:
             preStop:
               exec:
                 command: ["sleep", "3"]
+          # volumeMounts:
+          #   - name: tls
+          #     mountPath: /etc/densik/tls
+          #     readOnly: true
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
+      # The Secret with the certificates (kubectl create secret generic densik-tls ...), readable
+      # by the container's user through the pod's fsGroup (add `fsGroup: 10001` above):
+      # volumes:
+      #   - name: tls
+      #     secret:
+      #       secretName: densik-tls
+      #       defaultMode: 0440
