@@ -21,4 +21,4 @@ target_compile_definitions(densik_security_tests PRIVATE
 add_dependencies(densik_security_tests
   densik-server densik-cli densik-loadtest densik-health-probe densik-bench-client)
 gtest_discover_tests(densik_security_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 180 LABELS "security;server")
+  PROPERTIES TIMEOUT 180 LABELS security)

@@ -237,7 +237,8 @@ class Client {
  public:
   /// @param target a gRPC target (see MakeChannel).
   explicit Client(const std::string& target, ClientOptions options = {});
-  /// Over an existing channel (its service config is the caller's).
+  /// Over an existing channel (its service config and credentials are the caller's: make it
+  /// with CreateChannel for TLS; options.tls is not used).
   explicit Client(std::shared_ptr<grpc::Channel> channel, ClientOptions options = {});
   ~Client();
   Client(const Client&) = delete;
