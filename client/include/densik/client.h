@@ -111,6 +111,11 @@ struct ClientOptions {
   /// again within the retry window.
   std::chrono::milliseconds min_reconnect_backoff{100};
   std::chrono::milliseconds max_reconnect_backoff{1000};
+  /// How long one connection attempt (TCP connect, TLS handshake, HTTP/2 settings) may take
+  /// before gRPC abandons it: its MIN_CONNECT_TIMEOUT, which the channel argument
+  /// GRPC_ARG_MIN_RECONNECT_BACKOFF_MS sets. Kept apart from the backoff above: at 100 ms a TLS
+  /// handshake on a busy machine or a distant network did not fit, and every attempt failed.
+  std::chrono::milliseconds connect_timeout{5000};
   /// Plaintext by default; see TlsOptions.
   TlsOptions tls;
 };
