@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Reproduces the figures of docs/BENCHMARKS.md: the paper experiment (Table 1), the scaling
-# with the number of modules, and the micro-benchmarks. Results go to build/bench/.
+# Reproduces the figures of docs/BENCHMARKS.md: the paper experiment (Table 1), the search
+# modes, the scaling with the number of modules, and the micro-benchmarks. Results go to build/bench/.
 # Usage: scripts/bench.sh [--quick]   (--quick: one map and 1,000 targets per map)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +19,10 @@ if [ "${1:-}" = "--quick" ]; then MAPS=(tests/data/bench/map_1000.yaml); LIMIT=(
 echo "== Table 1: paper-17 on the shared benchmark"
 "$SIM" --maps "${MAPS[@]}" --targets tests/data/bench/targets.csv "${LIMIT[@]}" \
   --variants NONE,A,AB,ABC --json "$OUT/table1.json" --svg "$OUT/fig6.svg"
+
+echo "== Search modes beside the paper's variants (docs/BENCHMARKS.md section 5)"
+"$SIM" --maps "${MAPS[@]}" --targets tests/data/bench/targets.csv "${LIMIT[@]}" \
+  --variants all --time-budget-ms 20 --json "$OUT/search.json" --plot "$OUT/search_tradeoff.svg"
 
 echo "== Scaling with the number of modules (map_1000)"
 for p in 8 17 24 32; do

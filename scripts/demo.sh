@@ -30,6 +30,12 @@ echo "== in-process: densik-sim"
   --json "$OUT/table1.json" --svg "$OUT/fig6.svg"
 
 echo
+echo "== in-process: the search modes beyond the paper (balanced, the service's default; exact)"
+"$BUILD_DIR/benchmarks/densik-sim" \
+  --maps "${MAPS[@]}" --targets "$TARGETS" --variants ABC,BALANCED,EXACT --time-budget-ms 20 \
+  --json "$OUT/search.json" --plot "$OUT/search_tradeoff.svg" | sed -n '1,7p'
+
+echo
 echo "== over gRPC: densik-server + densik-bench-client"
 # A free port on the loopback interface (the kernel picks it; released just before use).
 PORT=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
@@ -64,4 +70,5 @@ fi
 echo
 echo "demo: figures in $OUT/table1.json (in-process) and $OUT/server.json (over gRPC),"
 echo "      load test in $OUT/loadtest.json, latency histograms in $OUT/loadtest.svg,"
-echo "      configurations drawn in $OUT/fig6.svg, server log in $OUT/server.log"
+echo "      configurations drawn in $OUT/fig6.svg, search modes in $OUT/search_tradeoff.svg,"
+echo "      server log in $OUT/server.log"
