@@ -253,7 +253,7 @@ std::string SvgDrawing(const Workload& workload, const densik::Manipulator& mani
 // The trade-off of the variants: convergence at the report tolerance against the median
 // time per query (log scale), the p99 as a whisker to the right.
 std::string TradeoffSvg(const std::vector<VariantReport>& reports, const std::string& title) {
-  const double w = 720, h = 420, left = 70, right = 20, top = 40, bottom = 50;
+  const double w = 760, h = 420, left = 70, right = 150, top = 40, bottom = 50;
   double lo = 1e9, hi = 1e-9;
   for (const VariantReport& r : reports) {
     lo = std::min(lo, std::max(r.med_us, 0.1));
@@ -300,15 +300,33 @@ std::string TradeoffSvg(const std::vector<VariantReport>& reports, const std::st
   const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
                            "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   int c = 0;
+  // Labels right of the whisker, moved down until they overlap no label placed before.
+  struct Box {
+    double x0, x1, y;
+  };
+  std::vector<Box> placed;
   for (const VariantReport& r : reports) {
     const char* colour = colours[c++ % 8];
     const double x = px(r.med_us), x99 = px(r.p99_us), y = py(r.conv_pct[kReportTolerance]);
+    const double label_x = x99 + 6;
+    const double label_w = 7.0 * static_cast<double>(r.name.size() + 7);
+    double label_y = y + 4;
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const Box& b : placed) {
+        if (label_x < b.x1 && b.x0 < label_x + label_w && std::abs(label_y - b.y) < 13) {
+          label_y = b.y + 13;
+          moved = true;
+        }
+      }
+    }
+    placed.push_back({label_x, label_x + label_w, label_y});
     svg << "<line x1='" << x << "' y1='" << y << "' x2='" << x99 << "' y2='" << y << "' stroke='"
         << colour << "' stroke-width='2'/>\n<line x1='" << x99 << "' y1='" << y - 5 << "' x2='"
         << x99 << "' y2='" << y + 5 << "' stroke='" << colour
         << "' stroke-width='2'/>\n<circle cx='" << x << "' cy='" << y << "' r='5' fill='" << colour
-        << "'/>\n<text x='" << x + 6 << "' y='" << y - 8 << "' fill='" << colour << "'>" << r.name
-        << " " << std::round(r.conv_pct[kReportTolerance] * 10.0) / 10.0 << "%</text>\n";
+        << "'/>\n<text x='" << label_x << "' y='" << label_y << "' fill='" << colour << "'>"
+        << r.name << " " << std::round(r.conv_pct[kReportTolerance] * 10.0) / 10.0 << "%</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();

@@ -2,12 +2,15 @@
 // density build. Data: the benchmark copy in tests/data/bench (DENSIK_BENCH_DATA_DIR).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
+#include "densik/reach.h"
+#include "densik/search.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 
@@ -82,5 +85,33 @@ void BM_ObstacleFieldPrepare(benchmark::State& state) {
 BENCHMARK(BM_ObstacleFieldPrepare)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+// The search presets over the benchmark's targets (every query, converging or not). The
+// reachability table is built once, outside the timing.
+void BM_Search(benchmark::State& state) {
+  const Fixture& f = Shared();
+  static const densik::ReachTable reach = densik::ReachTable::Build(f.manipulator);
+  const densik::Searcher searcher(f.manipulator, f.densities, &reach);
+  const auto preset = static_cast<densik::SearchPreset>(state.range(0));
+  densik::SearchOptions options = densik::PresetOptions(preset);
+  options.time_budget = std::chrono::milliseconds(20);
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(searcher.Search(f.targets[i], &f.field, options));
+    i = (i + 1) % f.targets.size();
+  }
+  state.SetLabel(std::string(densik::PresetName(preset)));
+}
+BENCHMARK(BM_Search)
+    ->Arg(static_cast<int>(densik::SearchPreset::kFast))
+    ->Arg(static_cast<int>(densik::SearchPreset::kBalanced))
+    ->Arg(static_cast<int>(densik::SearchPreset::kExact))
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_ReachTableBuild(benchmark::State& state) {
+  const Fixture& f = Shared();
+  for (auto _ : state) benchmark::DoNotOptimize(densik::ReachTable::Build(f.manipulator));
+}
+BENCHMARK(BM_ReachTableBuild)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_MAIN();
