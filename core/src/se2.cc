@@ -6,7 +6,6 @@
 namespace densik {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }  // namespace
 
@@ -44,7 +43,12 @@ double PoseError(const Pose2& reached, const Pose2& target, double length_scale_
   const double dx = target.x() - reached.x();
   const double dy = target.y() - reached.y();
   const double dtheta = WrapAngle(target.theta() - reached.theta());
-  return std::sqrt(dx * dx + dy * dy + length_scale_squared * dtheta * dtheta);
+  const double sum = dx * dx + dy * dy + length_scale_squared * dtheta * dtheta;
+  if (std::isfinite(sum)) return std::sqrt(sum);
+  // The squares overflow for differences beyond about 1e154 (a far target is finite and
+  // valid); hypot scales instead. Kept off the common path, whose result it would change in
+  // the last bit.
+  return std::hypot(dx, dy, std::sqrt(length_scale_squared) * dtheta);
 }
 
 }  // namespace densik

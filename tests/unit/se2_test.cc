@@ -53,5 +53,14 @@ TEST(PoseErrorTest, Equation15WithWrappedAngle) {
   EXPECT_NEAR(PoseError(reached, target, 1.0), std::sqrt(0.09 + 0.16 + 0.04), 1e-12);
 }
 
+// Found by tests/fuzz (put_obstacle_map): the squares overflowed and a far, finite target got an
+// infinite error.
+TEST(PoseErrorTest, FiniteForFarTargets) {
+  const Pose2 reached(3.0, -1.0, 0.5);
+  const Pose2 far(1e200, 3e200, 0.5);
+  EXPECT_DOUBLE_EQ(PoseError(reached, far), std::hypot(1e200, 3e200));
+  EXPECT_DOUBLE_EQ(PoseError(reached, Pose2(-1.5e308, 0.0, 0.5)), 1.5e308 + 3.0);
+}
+
 }  // namespace
 }  // namespace densik
