@@ -384,8 +384,12 @@ DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_
       throw std::invalid_argument("density codes: bins out of range or not ascending");
     }
   }
+  // plane * bins + 1 codes, compared without forming the product: a box of 2^30 x 2^30 cells
+  // in 16 bins wraps it to 0 and would pass with a single code.
   const size_t plane = static_cast<size_t>(size_x) * static_cast<size_t>(size_y);
-  if (codes.size() != plane * occupied_bins.size() + 1 || codes.back() != 0) {
+  const size_t bins = occupied_bins.size();
+  if (codes.empty() || plane > (codes.size() - 1) / bins || plane * bins != codes.size() - 1 ||
+      codes.back() != 0) {
     throw std::invalid_argument("density codes: size does not match the box and bins");
   }
   f.min_ix_ = min_ix;
@@ -410,8 +414,9 @@ inline int NearestCell(double u) {
 }  // namespace
 
 inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) const {
-  const int ix = NearestCell(pose.x() * inv_cell_size_) - min_ix_;
-  const int iy = NearestCell(pose.y() * inv_cell_size_) - min_iy_;
+  // In 64 bits: NearestCell gives INT_MIN far outside, and a box may start anywhere.
+  const int64_t ix = int64_t{NearestCell(pose.x() * inv_cell_size_)} - min_ix_;
+  const int64_t iy = int64_t{NearestCell(pose.y() * inv_cell_size_)} - min_iy_;
   if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) {
     const size_t zero = codes_.size() - 1;
     return {zero, zero, 0.0};
@@ -419,7 +424,8 @@ inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) cons
   const double t = (pose.theta() + std::numbers::pi) * inv_bin_width_;
   const int bin = std::clamp(static_cast<int>(t), 0, spec_.orientation_bins - 1);
   const Bracket& bracket = brackets_[static_cast<size_t>(bin)];
-  const size_t cell = static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + ix;
+  const size_t cell =
+      static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix);
   return {bracket.offset_lo + cell, bracket.offset_hi + cell,
           (t - bracket.pos_lo) * bracket.inv_span};
 }
@@ -450,16 +456,18 @@ void DensityFunction::Lookup(std::span<const Pose2> poses, std::span<double> out
   }
 }
 
-double DensityFunction::CellMass(int ix, int iy, int bin) const {
-  ix -= min_ix_;
-  iy -= min_iy_;
+double DensityFunction::CellMass(int cell_x, int cell_y, int bin) const {
+  const int64_t ix = int64_t{cell_x} - min_ix_;
+  const int64_t iy = int64_t{cell_y} - min_iy_;
   if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) return 0.0;
   if (bin < 0 || bin >= spec_.orientation_bins) return 0.0;
   const int p = plane_of_bin_[static_cast<size_t>(bin)];
   if (p < 0) return 0.0;
   const size_t plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
   return DecodeDensity(
-      codes_[static_cast<size_t>(p) * plane + static_cast<size_t>(iy) * size_x_ + ix], scale_);
+      codes_[static_cast<size_t>(p) * plane +
+             static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix)],
+      scale_);
 }
 
 double DensityFunction::TotalMass() const {

@@ -639,5 +639,36 @@ TEST(DensityFromCodesTest, RebuildsTheSameFunctionAndRejectsInconsistentParts) {
                std::invalid_argument);
 }
 
+// Found by tests/fuzz (solve): a pose beyond 2^30 cells made the cell index INT_MIN minus the
+// box's corner, a signed overflow (UBSan), for a one-module chain whose box starts at x > 0.
+TEST(DensityLookupTest, FarPosesAndCellsReadZero) {
+  const Module module = MakeRevoluteModule(5, 18.0 * std::numbers::pi / 180.0, 1.0);
+  const DensityFunction f = BuildChainDensity(std::vector<Module>(1, module));
+  ASSERT_GT(f.min_ix(), 0);
+  for (double x : {1e12, -1e12, 3e9, -3e9}) {
+    EXPECT_EQ(f.Lookup(Pose2(x, 0.0, 0.0)), 0.0);
+    EXPECT_EQ(f.Lookup(Pose2(0.9, x, 0.0)), 0.0);
+  }
+  EXPECT_GT(f.Lookup(Pose2(1.0, 0.0, 0.0)), 0.0);
+  constexpr int kMin = std::numeric_limits<int>::min(), kMax = std::numeric_limits<int>::max();
+  for (int c : {kMin, kMax}) {
+    EXPECT_EQ(f.CellMass(c, 0, 30), 0.0);
+    EXPECT_EQ(f.CellMass(10, c, 30), 0.0);
+  }
+}
+
+// Found by tests/fuzz (density_cache): 2^30 x 2^30 cells in 16 bins wrapped the expected code
+// count to 1, so a crafted cache file with a valid checksum loaded a box of 2^60 cells backed
+// by one code, and the first lookup inside it read far past the codes.
+TEST(DensityFromCodesTest, RejectsABoxWhoseCodeCountWraps) {
+  std::vector<int> bins(16);
+  for (int b = 0; b < 16; ++b) bins[static_cast<size_t>(b)] = b;
+  EXPECT_THROW(DensityFunction::FromCodes(DensityGridSpec{}, 0, 0, 1 << 30, 1 << 30, bins, 1.0,
+                                          std::vector<uint16_t>{0}),
+               std::invalid_argument);
+  EXPECT_THROW(DensityFunction::FromCodes(DensityGridSpec{}, 0, 0, 1, 1, {3}, 1.0, {}),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace densik
