@@ -80,7 +80,7 @@ class Reader {
     const char* data = nullptr;
     if (!Take(count, sizeof(T), &data)) return false;
     values->resize(static_cast<size_t>(count));
-    std::memcpy(values->data(), data, count * sizeof(T));
+    if (count > 0) std::memcpy(values->data(), data, count * sizeof(T));  // data() may be null
     return true;
   }
   // Points at `count` items of `size` bytes in place, without copying them.
@@ -162,7 +162,7 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
     return std::nullopt;
   }
   std::vector<uint16_t> codes(static_cast<size_t>(num_codes));
-  std::memcpy(codes.data(), code_bytes, codes.size() * sizeof(uint16_t));
+  if (!codes.empty()) std::memcpy(codes.data(), code_bytes, codes.size() * sizeof(uint16_t));
   try {
     return DensityFunction::FromCodes(spec, min_ix, min_iy, size_x, size_y,
                                       std::vector<int>(bins.begin(), bins.end()), scale,

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include <google/protobuf/stubs/logging.h>
 #include "densik/collision.h"
 #include "densik/manipulator.h"
 
@@ -16,6 +17,10 @@ server::RequestLimits FuzzLimits() {
 }
 
 server::Engine& FuzzEngine() {
+  // Malformed inputs make protobuf log (e.g. "invalid UTF-8" in string fields); the parse
+  // result is what counts, and the logging would dominate the iteration time.
+  static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
+  (void)quiet;
   static server::MetricsRegistry* metrics = new server::MetricsRegistry();
   static server::Engine* engine = [] {
     auto* e = new server::Engine(FuzzLimits(), size_t{4} << 20, 1, *metrics);
