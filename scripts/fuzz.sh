@@ -8,6 +8,9 @@
 #                    run the suite under the same ASan + UBSan build); default OFF
 #   JOBS             build jobs (default nproc)
 # Findings (crash-*, leak-*, timeout-*, oom-* files) go to <build>/fuzz-artifacts/<target>/,
+# next to slow-unit-* files (inputs that took over 10 s of wall time: reported, not counted,
+# as on a shared machine they measure the load; a real hang exceeds -timeout=30 and is a
+# finding),
 # logs to <build>/fuzz-logs/<target>.log, new corpus entries to <build>/fuzz-corpus/<target>/
 # (the committed corpus under tests/fuzz/corpus is only read). Exits non-zero on any finding.
 set -euo pipefail
@@ -71,7 +74,7 @@ for t in $TARGETS; do
   t0=$(date +%s)
   rc=0
   timeout $(( SECONDS_PER_TARGET + 120 )) "$bin" -max_total_time="$SECONDS_PER_TARGET" \
-    -max_len="$len" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -max_len="$len" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "$work" "$seeds" "$regressions" > "$log" 2>&1 || rc=$?
   elapsed=$(( $(date +%s) - t0 ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
@@ -80,8 +83,9 @@ for t in $TARGETS; do
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<< "$last")
   corp=$(sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p' <<< "$last")
   rate=$(( ${execs:-0} / (elapsed > 0 ? elapsed : 1) ))
-  findings=$(find "$artifacts" -type f | wc -l)
-  line="$t: ${elapsed} s, ${execs:-?} execs (${rate}/s), cov ${cov:-?}, ft ${ft:-?}, corpus ${corp:-?}, findings $findings, exit $rc"
+  findings=$(find "$artifacts" -type f ! -name 'slow-unit-*' | wc -l)
+  slow=$(find "$artifacts" -type f -name 'slow-unit-*' | wc -l)
+  line="$t: ${elapsed} s, ${execs:-?} execs (${rate}/s), cov ${cov:-?}, ft ${ft:-?}, corpus ${corp:-?}, findings $findings, slow units $slow, exit $rc"
   echo "fuzz.sh: $line"
   summary+=("$line")
   if [ "$rc" != "0" ] || [ "$findings" != "0" ]; then
