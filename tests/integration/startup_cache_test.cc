@@ -14,6 +14,20 @@ namespace {
 
 using grpc::health::v1::HealthCheckResponse;
 
+// ASan and TSan slow the density build down several times (19 s measured under ASan + UBSan on
+// a loaded 2-core machine against a few seconds in Release); the bound scales with them.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kSanitizerSlowdown = 6.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr double kSanitizerSlowdown = 6.0;
+#else
+constexpr double kSanitizerSlowdown = 1.0;
+#endif
+#else
+constexpr double kSanitizerSlowdown = 1.0;
+#endif
+
 TEST(StartupTest, HealthFlipsToServingOnceDensitiesAreResident) {
   server::ServerConfig config = TestConfig();
   server::Server s(config);
@@ -48,7 +62,8 @@ TEST(StartupTest, HealthFlipsToServingOnceDensitiesAreResident) {
   s.LoadDensities();
   const double load_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(load_s, 10.0);  // generous on a shared machine; the bar (2 s) is measured in the demo
+  // Generous on a shared machine; the bar (2 s) is measured in the demo.
+  EXPECT_LT(load_s, 10.0 * kSanitizerSlowdown);
   EXPECT_EQ(HealthStatus(*health, "", &status), HealthCheckResponse::SERVING);
   EXPECT_EQ(HealthStatus(*health, server::kServiceName, &status), HealthCheckResponse::SERVING);
   ASSERT_TRUE(watch->Read(&update));
