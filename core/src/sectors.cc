@@ -216,9 +216,11 @@ namespace {
 // for a count grid with a one-cell ring around `width` x `height` cells: coordinates are
 // clamped to [-1, width] (the ring) before truncation, so the loop has no branch and far
 // points cannot overflow the conversion. Built twice, for AVX2 and for baseline x86-64, where
-// the compiler and loader support it.
+// the compiler and loader support it. Not under ASan or TSan: the clones' resolver runs during
+// relocation, before the sanitizer runtime is up, and its instrumentation crashes the process
+// (seen with TSan: every test binary died with SIGSEGV in the resolver before main).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void CellIndices(const double* __restrict x, const double* __restrict y, size_t n, double fu,
