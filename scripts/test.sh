@@ -4,7 +4,10 @@
 #   stage 2: the whole test suite (core, server, client, fuzz replays) under AddressSanitizer +
 #            UndefinedBehaviorSanitizer: clang++ with DENSIK_FUZZ=ON, so that the same build
 #            also holds the libFuzzer targets of stage 4; benchmarks off
-#   stage 3: the server and client tests under ThreadSanitizer (g++, tests/tsan.supp)
+#   stage 3: ThreadSanitizer (g++, tests/tsan.supp): the core tests (threaded density build,
+#            concurrent solves); with TSAN_GRPC=1 also the server and client suites, which
+#            still stop at reports inside gRPC's inlined header code (its synchronization is
+#            in the uninstrumented libgrpc; docs/FUZZING.md lists them) and so are opt-in
 #   stage 4: a short fuzz run of every target (scripts/fuzz.sh, FUZZ_SECONDS per target, 20 s)
 #            in the stage 2 build
 #   stage 5: the container check (docker/test.sh: podman build of docker/Dockerfile, run, load)
@@ -60,15 +63,21 @@ if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
 fi
 
 if [ "${SKIP_TSAN:-0}" != "1" ]; then
-  echo "== stage 3: server and client tests under ThreadSanitizer (g++)"
+  echo "== stage 3: ThreadSanitizer (g++): core tests (server and client: TSAN_GRPC=${TSAN_GRPC:-0})"
   cmake -S . -B "$BUILD_DIR-tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDENSIK_WERROR=ON \
     -DDENSIK_SANITIZE=thread -DDENSIK_BUILD_BENCHMARKS=OFF
-  cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_integration_tests \
-    densik_client_unit_tests densik_client_tests densik_replica_tests densik-server densik-cli \
-    densik-loadtest
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp" \
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
+  cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_core_tests
+  # The core tests carry no label; the other suites do.
+  ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure -j "$JOBS" --timeout 900 \
+    -LE 'integration|client|replicas|fuzz|install' -E '_NOT_BUILT$'
+  if [ "${TSAN_GRPC:-0}" = "1" ]; then
+    cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_integration_tests \
+      densik_client_unit_tests densik_client_tests densik_replica_tests densik-server densik-cli \
+      densik-loadtest
     ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure -j "$JOBS" --timeout 900 \
-    -L 'integration|client|replicas' -LE install
+      -L 'integration|client|replicas' -LE install
+  fi
   stage_done "stage 3 (TSan)"
 fi
 
