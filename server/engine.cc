@@ -144,6 +144,7 @@ grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob
 }
 
 void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
+                      std::chrono::system_clock::time_point deadline,
                       std::function<bool()> cancelled, std::function<void(grpc::Status)> done) {
   const int n = static_cast<int>(job.query.targets.size());
   results->mutable_results()->Reserve(n);
@@ -151,16 +152,23 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
 
   // Workers take chunks of targets from a shared counter; the last worker to finish answers.
   constexpr int kChunk = 16;
+  enum Stop : int { kRunning = 0, kDeadline, kCancelled, kFailed };
   struct State {
     std::atomic<int> next{0};
     std::atomic<int> workers{0};
-    std::atomic<bool> stopped{false};
-    std::atomic<bool> failed{false};
-    std::string failure;  // written once, by the worker that sets `failed`
+    std::atomic<int> stop{kRunning};  // the first reason to stop wins
+    std::string failure;              // written once, by the worker that sets kFailed
+    std::chrono::system_clock::time_point deadline;
     std::function<bool()> cancelled;
     std::function<void(grpc::Status)> done;
+
+    void StopFor(Stop reason) {
+      int expected = kRunning;
+      stop.compare_exchange_strong(expected, reason);
+    }
   };
   auto state = std::make_shared<State>();
+  state->deadline = deadline;
   state->cancelled = std::move(cancelled);
   state->done = std::move(done);
   const int workers = std::clamp((n + kChunk - 1) / kChunk, 1, pool_.size());
@@ -168,10 +176,15 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
   for (int w = 0; w < workers; ++w) {
     pool_.Submit([this, &job, results, state, n] {
       try {
-        for (int begin = state->next.fetch_add(kChunk); begin < n && !state->stopped.load();
+        for (int begin = state->next.fetch_add(kChunk); begin < n && state->stop.load() == kRunning;
              begin = state->next.fetch_add(kChunk)) {
+          // The deadline first: a call whose deadline passed is also cancelled by gRPC.
+          if (std::chrono::system_clock::now() >= state->deadline) {
+            state->StopFor(kDeadline);
+            break;
+          }
           if (state->cancelled()) {
-            state->stopped.store(true);
+            state->StopFor(kCancelled);
             break;
           }
           for (int k = begin; k < std::min(begin + kChunk, n); ++k) {
@@ -180,16 +193,24 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
           }
         }
       } catch (const std::exception& e) {
-        if (!state->failed.exchange(true)) state->failure = e.what();
-        state->stopped.store(true);
+        int expected = kRunning;
+        if (state->stop.compare_exchange_strong(expected, kFailed)) state->failure = e.what();
       }
       if (state->workers.fetch_sub(1) == 1) {
-        if (state->failed.load()) {
-          state->done(grpc::Status(grpc::StatusCode::INTERNAL, "solve failed: " + state->failure));
-        } else if (state->stopped.load()) {
-          state->done(grpc::Status(grpc::StatusCode::CANCELLED, "batch cancelled"));
-        } else {
-          state->done(grpc::Status::OK);
+        switch (state->stop.load()) {
+          case kFailed:
+            state->done(
+                grpc::Status(grpc::StatusCode::INTERNAL, "solve failed: " + state->failure));
+            break;
+          case kDeadline:
+            state->done(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                                     "batch stopped: the call's deadline passed"));
+            break;
+          case kCancelled:
+            state->done(grpc::Status(grpc::StatusCode::CANCELLED, "batch cancelled"));
+            break;
+          default:
+            state->done(grpc::Status::OK);
         }
       }
     });

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -82,10 +83,14 @@ class Engine {
   };
   grpc::Status PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job);
   /// Solves every target of a prepared job on the worker threads, writing results[k] for
-  /// target k, then calls `done` once from a worker thread: OK, or CANCELLED as soon as
-  /// `cancelled()` turns true. `job`, `results` and `cancelled` must stay valid until then.
+  /// target k, then calls `done` once from a worker thread: OK; DEADLINE_EXCEEDED as soon as
+  /// `deadline` has passed; CANCELLED as soon as `cancelled()` turns true. Both are checked
+  /// before every chunk of targets, so a stopped batch frees the workers within one chunk
+  /// (the deadline even before gRPC notices it). `job`, `results` and `cancelled` must stay
+  /// valid until `done` runs.
   void RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
-                std::function<bool()> cancelled, std::function<void(grpc::Status)> done);
+                std::chrono::system_clock::time_point deadline, std::function<bool()> cancelled,
+                std::function<void(grpc::Status)> done);
 
   grpc::Status PutObstacleMap(const v1::PutObstacleMapRequest& request,
                               v1::PutObstacleMapResponse* response);

@@ -63,7 +63,8 @@ class BatchReactor final : public grpc::ServerUnaryReactor {
       return;
     }
     engine.RunBatch(
-        job_, response_, [this] { return cancelled_.load(std::memory_order_relaxed); },
+        job_, response_, context->deadline(),
+        [this] { return cancelled_.load(std::memory_order_relaxed); },
         [this](grpc::Status s) { Done(s); });
   }
 
