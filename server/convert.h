@@ -27,6 +27,9 @@ struct RequestLimits {
   int64_t max_grid_cells = int64_t{1} << 24;
   /// Most targets in one SolveBatch.
   int max_batch = 10000;
+  /// Most SolveStream calls open at once (over all clients); one more is refused with
+  /// RESOURCE_EXHAUSTED.
+  int max_streams = 256;
 };
 
 /// The obstacles a request names.

@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-batch", config.limits.max_batch, "most targets in one SolveBatch")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-streams", config.limits.max_streams,
+                 "most SolveStream calls open at once; one more is refused (RESOURCE_EXHAUSTED)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--max-grid-cells", config.limits.max_grid_cells,
                  "largest occupancy grid, in cells (also bounds the grid padded for sectors)")
       ->capture_default_str()

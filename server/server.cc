@@ -91,6 +91,8 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
           }
         }
       });
+  Gauge& streams = metrics_->AddGauge("densik_streams_open", "SolveStream calls open").With({});
+  metrics_->AddCollector([this, &streams] { streams.Set(service_->open_streams()); });
 }
 
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
@@ -114,6 +116,8 @@ void Server::Start() {
 }
 
 int Server::inflight_calls() const { return service_metrics_->inflight(); }
+
+int Server::open_streams() const { return service_->open_streams(); }
 
 int Server::metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
 

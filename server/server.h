@@ -76,6 +76,8 @@ class Server {
   const std::vector<DensityOrigin>& density_origins() const { return origins_; }
   /// Calls of densik.v1.InverseKinematics in progress.
   int inflight_calls() const;
+  /// SolveStream calls open (their reactors alive).
+  int open_streams() const;
   const ServerConfig& config() const { return config_; }
   Engine& engine() { return *engine_; }
 

@@ -1,5 +1,6 @@
 #include "service.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -91,10 +92,12 @@ class BatchReactor final : public grpc::ServerUnaryReactor {
 };
 
 // SolveStream: read, solve, write, read again; one message at a time keeps the order.
+// Counted in `open_streams` (already incremented by the caller) until gRPC is done with it.
 class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
  public:
-  StreamReactor(Engine& engine, ServiceMetrics& metrics, grpc::CallbackServerContext* context)
-      : engine_(engine), metrics_(metrics), peer_(context->peer()) {
+  StreamReactor(Engine& engine, ServiceMetrics& metrics, std::atomic<int>& open_streams,
+                grpc::CallbackServerContext* context)
+      : engine_(engine), metrics_(metrics), open_streams_(open_streams), peer_(context->peer()) {
     StartRead(&request_);
   }
 
@@ -124,6 +127,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   }
 
   void OnDone() override {
+    open_streams_.fetch_sub(1);
     metrics_.CallEnded();
     delete this;
   }
@@ -131,6 +135,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
  private:
   Engine& engine_;
   ServiceMetrics& metrics_;
+  std::atomic<int>& open_streams_;
   const std::string peer_;
   v1::SolveRequest request_;
   v1::SolveResponse response_;
@@ -248,11 +253,24 @@ grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackSer
 
 grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsService::SolveStream(
     grpc::CallbackServerContext* context) {
-  if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, Clock::now(), context->peer());
-      !s.ok()) {
+  const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, start, context->peer()); !s.ok()) {
     return new RejectedStream(metrics_, s);
   }
-  return new StreamReactor(engine_, metrics_, context);
+  // Counted before the check, so that concurrent openings cannot all pass it.
+  const int open = open_streams_.fetch_add(1) + 1;
+  const int limit = engine_.limits().max_streams;
+  if (open > limit) {
+    open_streams_.fetch_sub(1);
+    const grpc::Status refused(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        fmt::format("SolveStream: the server already has {} streams open, its limit "
+                    "(--max-streams); close one or retry later",
+                    limit));
+    metrics_.Record(ServiceMetrics::kSolveStream, refused, start, context->peer());
+    return new RejectedStream(metrics_, refused);
+  }
+  return new StreamReactor(engine_, metrics_, open_streams_, context);
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(

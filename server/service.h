@@ -57,6 +57,10 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
   /// itself and then shuts gRPC down at once.
   void StartDraining() { draining_.store(true); }
 
+  /// SolveStream calls open (their reactors not yet deleted); at most
+  /// RequestLimits::max_streams, past which a new stream is refused with RESOURCE_EXHAUSTED.
+  int open_streams() const { return open_streams_.load(); }
+
   grpc::ServerUnaryReactor* Solve(grpc::CallbackServerContext* context,
                                   const v1::SolveRequest* request,
                                   v1::SolveResponse* response) override;
@@ -95,6 +99,7 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
   Engine& engine_;
   ServiceMetrics& metrics_;
   std::atomic<bool> draining_{false};
+  std::atomic<int> open_streams_{0};
 };
 
 }  // namespace densik::server
