@@ -1,9 +1,12 @@
 #include "densik/client.h"
 
+#include <grpcpp/alarm.h>
 #include <grpcpp/grpcpp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <thread>
 #include <utility>
 
@@ -20,10 +23,56 @@ std::string JsonSeconds(std::chrono::milliseconds d) {
   return text;
 }
 
-std::unique_ptr<grpc::ClientContext> MakeContext(Deadline deadline) {
+std::unique_ptr<grpc::ClientContext> MakeContext(Deadline deadline, bool wait_for_ready) {
   auto context = std::make_unique<grpc::ClientContext>();
   context->set_deadline(deadline);
+  // Only when asked: setting it explicitly (even to false) sends a flag that this gRPC's core
+  // rejects as GRPC_CALL_ERROR_INVALID_FLAGS.
+  if (wait_for_ready) context->set_wait_for_ready(true);
   return context;
+}
+
+// The client's own retries of UNAVAILABLE until a call's deadline (RetryPolicy::until_deadline).
+class UntilDeadline {
+ public:
+  UntilDeadline(const RetryPolicy& policy, Deadline deadline)
+      : policy_(policy), deadline_(deadline), backoff_(policy.initial_backoff) {}
+
+  // Whether to try again after `status`, and when (*when); false past the deadline.
+  bool Next(const grpc::Status& status, Deadline* when) {
+    if (!policy_.until_deadline || status.error_code() != grpc::StatusCode::UNAVAILABLE) {
+      return false;
+    }
+    thread_local std::minstd_rand random{std::random_device{}()};
+    std::uniform_real_distribution<double> jitter(0.5, 1.0);
+    const auto wait =
+        std::chrono::duration_cast<Deadline::duration>(std::chrono::duration<double, std::milli>(
+            static_cast<double>(backoff_.count()) * jitter(random)));
+    *when = std::chrono::system_clock::now() + wait;
+    backoff_ = std::min(policy_.max_backoff,
+                        std::chrono::milliseconds(static_cast<int64_t>(
+                            static_cast<double>(backoff_.count()) * policy_.backoff_multiplier)));
+    backoff_ = std::max(backoff_, std::chrono::milliseconds(1));
+    return *when < deadline_;
+  }
+
+ private:
+  RetryPolicy policy_;
+  Deadline deadline_;
+  std::chrono::milliseconds backoff_;
+};
+
+// A blocking call made again while UntilDeadline says so. `call()` makes one RPC, with a
+// fresh context, and returns its status.
+template <typename Call>
+grpc::Status CallUntilDeadline(const RetryPolicy& policy, Deadline deadline, Call call) {
+  UntilDeadline retry(policy, deadline);
+  for (;;) {
+    grpc::Status status = call();
+    Deadline when;
+    if (!retry.Next(status, &when)) return status;
+    std::this_thread::sleep_until(when);
+  }
 }
 
 v1::Avoidance ToProtoAvoidance(Avoidance avoidance) {
@@ -74,9 +123,12 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
 
   MapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
-          ObstacleMap map, Deadline deadline, Request request, Issue issue, Done done)
+          const ClientOptions& options, ObstacleMap map, Deadline deadline, Request request,
+          Issue issue, Done done)
       : stub_(stub),
         upload_stub_(upload_stub),
+        wait_for_ready_(options.wait_for_ready),
+        retry_(options.retry, deadline),
         map_(std::move(map)),
         deadline_(deadline),
         request_(std::move(request)),
@@ -84,7 +136,7 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
         done_(std::move(done)) {}
 
   void Start() {
-    context_ = MakeContext(deadline_);
+    context_ = MakeContext(deadline_, wait_for_ready_);
     response_.Clear();
     issue_(stub_.async(), context_.get(), &request_, &response_,
            [self = this->shared_from_this()](grpc::Status status) {
@@ -96,6 +148,14 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   enum class Stage { kById, kAfterUpload, kInline };
 
   void OnDone(grpc::Status status) {
+    Deadline when;
+    if (retry_.Next(status, &when)) {
+      // The alarm's callback keeps this call alive until it fires; the next alarm (or the
+      // reset below) releases it.
+      alarm_ = std::make_unique<grpc::Alarm>();
+      alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
+      return;
+    }
     if (NeedsMap(status, request_)) {
       if (stage_ == Stage::kById) {
         stage_ = Stage::kAfterUpload;
@@ -107,11 +167,12 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
         return;
       }
     }
+    alarm_.reset();
     done_(std::move(status), response_, stage_ != Stage::kById);
   }
 
   void Upload() {
-    put_context_ = MakeContext(deadline_);
+    put_context_ = MakeContext(deadline_, wait_for_ready_);
     *put_request_.mutable_grid() = map_.grid();
     upload_stub_.async()->PutObstacleMap(put_context_.get(), &put_request_, &put_response_,
                                          [self = this->shared_from_this()](grpc::Status status) {
@@ -131,6 +192,9 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
 
   v1::InverseKinematics::Stub& stub_;
   v1::InverseKinematics::Stub& upload_stub_;
+  bool wait_for_ready_;
+  UntilDeadline retry_;
+  std::unique_ptr<grpc::Alarm> alarm_;
   ObstacleMap map_;
   Deadline deadline_;
   Request request_;
@@ -146,10 +210,71 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
 
 template <typename Request, typename Response, typename Issue>
 void StartMapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
-                  const ObstacleMap& map, Deadline deadline, Request request, Issue issue,
+                  const ClientOptions& options, const ObstacleMap& map, Deadline deadline,
+                  Request request, Issue issue,
                   typename MapCall<Request, Response, Issue>::Done done) {
-  std::make_shared<MapCall<Request, Response, Issue>>(stub, upload_stub, map, deadline,
+  std::make_shared<MapCall<Request, Response, Issue>>(stub, upload_stub, options, map, deadline,
                                                       std::move(request), issue, std::move(done))
+      ->Start();
+}
+
+// One unary call of a shared request, made again while UntilDeadline says so. `issue` starts
+// the RPC on the callback stub.
+template <typename Request, typename Response>
+class RetryingCall : public std::enable_shared_from_this<RetryingCall<Request, Response>> {
+ public:
+  using Issue = std::function<void(grpc::ClientContext*, const Request*, Response*,
+                                   std::function<void(grpc::Status)>)>;
+  using Done = std::function<void(grpc::Status, const Response&)>;
+
+  RetryingCall(const ClientOptions& options, Deadline deadline,
+               std::shared_ptr<const Request> request, Issue issue, Done done)
+      : wait_for_ready_(options.wait_for_ready),
+        deadline_(deadline),
+        retry_(options.retry, deadline),
+        request_(std::move(request)),
+        issue_(std::move(issue)),
+        done_(std::move(done)) {}
+
+  void Start() {
+    context_ = MakeContext(deadline_, wait_for_ready_);
+    response_.Clear();
+    issue_(context_.get(), request_.get(), &response_,
+           [self = this->shared_from_this()](grpc::Status status) {
+             self->OnDone(std::move(status));
+           });
+  }
+
+ private:
+  void OnDone(grpc::Status status) {
+    Deadline when;
+    if (retry_.Next(status, &when)) {
+      alarm_ = std::make_unique<grpc::Alarm>();
+      alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
+      return;
+    }
+    alarm_.reset();
+    done_(std::move(status), response_);
+  }
+
+  bool wait_for_ready_;
+  Deadline deadline_;
+  UntilDeadline retry_;
+  std::unique_ptr<grpc::Alarm> alarm_;
+  std::shared_ptr<const Request> request_;
+  Issue issue_;
+  Done done_;
+  std::unique_ptr<grpc::ClientContext> context_;
+  Response response_;
+};
+
+template <typename Request, typename Response>
+void StartRetryingCall(const ClientOptions& options, Deadline deadline,
+                       std::shared_ptr<const Request> request,
+                       typename RetryingCall<Request, Response>::Issue issue,
+                       typename RetryingCall<Request, Response>::Done done) {
+  std::make_shared<RetryingCall<Request, Response>>(options, deadline, std::move(request),
+                                                    std::move(issue), std::move(done))
       ->Start();
 }
 
@@ -358,6 +483,10 @@ Deadline Client::Resolve(std::optional<Deadline> deadline) const {
   return deadline ? *deadline : std::chrono::system_clock::now() + options_.timeout;
 }
 
+std::unique_ptr<grpc::ClientContext> Client::NewContext(Deadline deadline) const {
+  return MakeContext(deadline, options_.wait_for_ready);
+}
+
 SolveResult Client::Solve(const Pose2& target, const ObstacleMap& map,
                           const SolveSettings& settings, std::optional<Deadline> deadline) {
   const Deadline d = Resolve(deadline);
@@ -367,8 +496,11 @@ SolveResult Client::Solve(const Pose2& target, const ObstacleMap& map,
   grpc::Status status = CallWithMap(
       map, request, &response, &uploaded,
       [&](const v1::SolveRequest& r, v1::SolveResponse* out) {
-        auto context = MakeContext(d);
-        return stub_->Solve(context.get(), r, out);
+        return CallUntilDeadline(options_.retry, d, [&] {
+          out->Clear();
+          auto context = NewContext(d);
+          return stub_->Solve(context.get(), r, out);
+        });
       },
       [&] { return Upload(*upload_stub_, map, d).status; });
   SolveResult result = ToSolveResult(std::move(status), response);
@@ -377,9 +509,13 @@ SolveResult Client::Solve(const Pose2& target, const ObstacleMap& map,
 }
 
 SolveResult Client::Solve(const v1::SolveRequest& request, std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   v1::SolveResponse response;
-  grpc::Status status = stub_->Solve(context.get(), request, &response);
+  grpc::Status status = CallUntilDeadline(options_.retry, d, [&] {
+    response.Clear();
+    auto context = NewContext(d);
+    return stub_->Solve(context.get(), request, &response);
+  });
   return ToSolveResult(std::move(status), response);
 }
 
@@ -392,8 +528,11 @@ BatchResult Client::SolveBatch(std::span<const Pose2> targets, const ObstacleMap
   grpc::Status status = CallWithMap(
       map, request, &response, &uploaded,
       [&](const v1::SolveBatchRequest& r, v1::SolveBatchResponse* out) {
-        auto context = MakeContext(d);
-        return stub_->SolveBatch(context.get(), r, out);
+        return CallUntilDeadline(options_.retry, d, [&] {
+          out->Clear();
+          auto context = NewContext(d);
+          return stub_->SolveBatch(context.get(), r, out);
+        });
       },
       [&] { return Upload(*upload_stub_, map, d).status; });
   BatchResult result = ToBatchResult(std::move(status), response);
@@ -403,9 +542,13 @@ BatchResult Client::SolveBatch(std::span<const Pose2> targets, const ObstacleMap
 
 BatchResult Client::SolveBatch(const v1::SolveBatchRequest& request,
                                std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   v1::SolveBatchResponse response;
-  grpc::Status status = stub_->SolveBatch(context.get(), request, &response);
+  grpc::Status status = CallUntilDeadline(options_.retry, d, [&] {
+    response.Clear();
+    auto context = NewContext(d);
+    return stub_->SolveBatch(context.get(), request, &response);
+  });
   return ToBatchResult(std::move(status), response);
 }
 
@@ -414,18 +557,21 @@ PutMapResult Client::PutObstacleMap(const ObstacleMap& map, std::optional<Deadli
 }
 
 PutMapResult Client::Upload(v1::InverseKinematics::Stub& stub, const ObstacleMap& map,
-                            Deadline deadline) {
+                            Deadline deadline) const {
   PutMapResult result;
   if (map.free_space()) {
     result.status =
         grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "PutObstacleMap: free space is not a map");
     return result;
   }
-  auto context = MakeContext(deadline);
   v1::PutObstacleMapRequest request;
   *request.mutable_grid() = map.grid();
   v1::PutObstacleMapResponse response;
-  result.status = stub.PutObstacleMap(context.get(), request, &response);
+  result.status = CallUntilDeadline(options_.retry, deadline, [&] {
+    response.Clear();
+    auto context = NewContext(deadline);
+    return stub.PutObstacleMap(context.get(), request, &response);
+  });
   result.map_id = response.map_id();
   result.already_present = response.already_present();
   result.bytes = response.bytes();
@@ -438,36 +584,51 @@ PutMapResult Client::PutObstacleMap(const OccupancyGrid& grid, std::optional<Dea
 
 ManipulatorResult Client::GetManipulator(const std::string& name,
                                          std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   v1::GetManipulatorRequest request;
   request.set_name(name);
   ManipulatorResult result;
-  result.status = stub_->GetManipulator(context.get(), request, &result.manipulator);
+  result.status = CallUntilDeadline(options_.retry, d, [&] {
+    result.manipulator.Clear();
+    auto context = NewContext(d);
+    return stub_->GetManipulator(context.get(), request, &result.manipulator);
+  });
   return result;
 }
 
 ManipulatorListResult Client::ListManipulators(std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   v1::ListManipulatorsResponse response;
   ManipulatorListResult result;
-  result.status = stub_->ListManipulators(context.get(), {}, &response);
+  result.status = CallUntilDeadline(options_.retry, d, [&] {
+    response.Clear();
+    auto context = NewContext(d);
+    return stub_->ListManipulators(context.get(), {}, &response);
+  });
   result.manipulators.assign(response.manipulators().begin(), response.manipulators().end());
   return result;
 }
 
 grpc::Status Client::Ping(std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   v1::PingResponse response;
-  return stub_->Ping(context.get(), {}, &response);
+  return CallUntilDeadline(options_.retry, d, [&] {
+    auto context = NewContext(d);
+    return stub_->Ping(context.get(), {}, &response);
+  });
 }
 
 HealthResult Client::Health(const std::string& service, std::optional<Deadline> deadline) {
-  auto context = MakeContext(Resolve(deadline));
+  const Deadline d = Resolve(deadline);
   grpc::health::v1::HealthCheckRequest request;
   request.set_service(service);
   grpc::health::v1::HealthCheckResponse response;
   HealthResult result;
-  result.status = health_->stub->Check(context.get(), request, &response);
+  result.status = CallUntilDeadline(options_.retry, d, [&] {
+    response.Clear();
+    auto context = NewContext(d);
+    return health_->stub->Check(context.get(), request, &response);
+  });
   if (result.status.ok()) {
     result.serving = response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
     result.state = grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
@@ -493,7 +654,8 @@ void Client::SolveAsync(const Pose2& target, const ObstacleMap& map, const Solve
     async->Solve(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveRequest, v1::SolveResponse>(
-      *stub_, *upload_stub_, map, Resolve(deadline), MakeSolveRequest(target, map, settings), issue,
+      *stub_, *upload_stub_, options_, map, Resolve(deadline),
+      MakeSolveRequest(target, map, settings), issue,
       [done = std::move(done)](grpc::Status status, v1::SolveResponse& response, bool uploaded) {
         SolveResult result = ToSolveResult(std::move(status), response);
         result.map_uploaded = uploaded;
@@ -521,8 +683,8 @@ void Client::SolveBatchAsync(std::span<const Pose2> targets, const ObstacleMap& 
     async->SolveBatch(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      *stub_, *upload_stub_, map, Resolve(deadline), MakeSolveBatchRequest(targets, map, settings),
-      issue,
+      *stub_, *upload_stub_, options_, map, Resolve(deadline),
+      MakeSolveBatchRequest(targets, map, settings), issue,
       [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
                                bool uploaded) {
         BatchResult result = ToBatchResult(std::move(status), response);
@@ -543,53 +705,40 @@ std::future<BatchResult> Client::SolveBatchFuture(std::span<const Pose2> targets
   return future;
 }
 
-namespace {
-
-// One raw unary call: the shared request, a context and the response, alive until `done` ran.
-template <typename Request, typename Response>
-struct RawCall {
-  std::shared_ptr<const Request> request;
-  std::unique_ptr<grpc::ClientContext> context;
-  Response response;
-};
-
-}  // namespace
-
 void Client::SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
                         std::function<void(grpc::Status, const v1::SolveResponse&)> done,
                         std::optional<Deadline> deadline) {
-  auto call = std::make_shared<RawCall<v1::SolveRequest, v1::SolveResponse>>();
-  call->request = std::move(request);
-  call->context = MakeContext(Resolve(deadline));
-  stub_->async()->Solve(call->context.get(), call->request.get(), &call->response,
-                        [call, done = std::move(done)](grpc::Status status) {
-                          done(std::move(status), call->response);
-                        });
+  StartRetryingCall<v1::SolveRequest, v1::SolveResponse>(
+      options_, Resolve(deadline), std::move(request),
+      [this](grpc::ClientContext* context, const v1::SolveRequest* r, v1::SolveResponse* out,
+             std::function<void(grpc::Status)> on_done) {
+        stub_->async()->Solve(context, r, out, std::move(on_done));
+      },
+      std::move(done));
 }
 
 void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
                              std::function<void(grpc::Status, const v1::SolveBatchResponse&)> done,
                              std::optional<Deadline> deadline) {
-  auto call = std::make_shared<RawCall<v1::SolveBatchRequest, v1::SolveBatchResponse>>();
-  call->request = std::move(request);
-  call->context = MakeContext(Resolve(deadline));
-  stub_->async()->SolveBatch(call->context.get(), call->request.get(), &call->response,
-                             [call, done = std::move(done)](grpc::Status status) {
-                               done(std::move(status), call->response);
-                             });
+  StartRetryingCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
+      options_, Resolve(deadline), std::move(request),
+      [this](grpc::ClientContext* context, const v1::SolveBatchRequest* r,
+             v1::SolveBatchResponse* out, std::function<void(grpc::Status)> on_done) {
+        stub_->async()->SolveBatch(context, r, out, std::move(on_done));
+      },
+      std::move(done));
 }
 
 void Client::PingAsync(std::function<void(grpc::Status)> done, std::optional<Deadline> deadline) {
-  struct PingCall {
-    std::unique_ptr<grpc::ClientContext> context;
-    v1::PingRequest request;
-    v1::PingResponse response;
-  };
-  auto call = std::make_shared<PingCall>();
-  call->context = MakeContext(Resolve(deadline));
-  stub_->async()->Ping(
-      call->context.get(), &call->request, &call->response,
-      [call, done = std::move(done)](grpc::Status status) { done(std::move(status)); });
+  StartRetryingCall<v1::PingRequest, v1::PingResponse>(
+      options_, Resolve(deadline), std::make_shared<const v1::PingRequest>(),
+      [this](grpc::ClientContext* context, const v1::PingRequest* r, v1::PingResponse* out,
+             std::function<void(grpc::Status)> on_done) {
+        stub_->async()->Ping(context, r, out, std::move(on_done));
+      },
+      [done = std::move(done)](grpc::Status status, const v1::PingResponse&) {
+        done(std::move(status));
+      });
 }
 
 std::future<grpc::Status> Client::PingFuture(std::optional<Deadline> deadline) {
@@ -623,7 +772,7 @@ SolveSession::~SolveSession() {
 }
 
 void SolveSession::Open() {
-  context_ = MakeContext(deadline_);
+  context_ = client_.NewContext(deadline_);
   stream_ = client_.stub_->SolveStream(context_.get());
   broken_ = false;
   finished_ = false;

@@ -9,6 +9,10 @@
 // retries, and as a last resort sends the grid inline, so that callers never manage ids and any
 // replica can answer.
 //
+// To ride out a server restart (kill -9 and start again), set ClientOptions::wait_for_ready
+// and RetryPolicy::until_deadline: calls then wait for the server to come back and serve, up
+// to their deadline, instead of failing once gRPC's few attempts are spent.
+//
 // Thread-safe: one Client may be shared by any number of threads. Asynchronous callbacks run
 // on gRPC's threads and must not block.
 #pragma once
@@ -54,6 +58,12 @@ struct RetryPolicy {
   std::chrono::milliseconds initial_backoff{100};
   std::chrono::milliseconds max_backoff{2000};
   double backoff_multiplier = 2.0;
+  /// Past gRPC's attempts, the client itself retries a call that still ends UNAVAILABLE (a
+  /// server restarting, or listening but not SERVING yet) until the call's deadline, with the
+  /// same exponential backoff (each wait drawn in [1/2, 1] of the current backoff). Every densik
+  /// RPC is idempotent, so this never duplicates an effect. Off by default: a caller that
+  /// would rather fail fast (and fail over itself) keeps gRPC's bounded attempts.
+  bool until_deadline = false;
 };
 
 /// Options of a Client and its channel.
@@ -72,6 +82,10 @@ struct ClientOptions {
   /// again within the retry window.
   std::chrono::milliseconds min_reconnect_backoff{100};
   std::chrono::milliseconds max_reconnect_backoff{1000};
+  /// gRPC's wait_for_ready on every call and stream: while the channel cannot connect (the
+  /// server down or restarting), calls wait for it until their deadline instead of failing at
+  /// once with UNAVAILABLE. Off by default (fail fast).
+  bool wait_for_ready = false;
 };
 
 /// The service config JSON a Client installs on its channel: loadBalancingConfig from
@@ -286,8 +300,9 @@ class Client {
   friend class SolveSession;
 
   Deadline Resolve(std::optional<Deadline> deadline) const;
-  static PutMapResult Upload(v1::InverseKinematics::Stub& stub, const ObstacleMap& map,
-                             Deadline deadline);
+  std::unique_ptr<grpc::ClientContext> NewContext(Deadline deadline) const;
+  PutMapResult Upload(v1::InverseKinematics::Stub& stub, const ObstacleMap& map,
+                      Deadline deadline) const;
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
