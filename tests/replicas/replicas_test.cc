@@ -9,36 +9,26 @@
 //
 // The servers are real processes (the binary the image ships), sharing one density cache so
 // that only the first one builds the densities. Every load loop is bounded in calls and time.
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "../common/server_process.h"
 #include "densik/client.h"
 #include "densik/map_io.h"
-
-extern char** environ;
 
 namespace {
 
@@ -47,69 +37,6 @@ using namespace std::chrono_literals;
 
 constexpr int kReplicas = 3;
 
-// Distinct free ports on 127.0.0.1: all sockets are bound at once (so the ports differ), then
-// closed for the servers to take. A port taken by someone else in between makes that server
-// fail to start, and Replica::Start picks new ones.
-std::vector<int> FreePorts(int count) {
-  std::vector<int> sockets, ports;
-  for (int i = 0; i < count; ++i) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    address.sin_port = 0;
-    socklen_t length = sizeof(address);
-    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
-        ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
-      throw std::runtime_error(std::string("cannot pick a free port: ") + std::strerror(errno));
-    }
-    sockets.push_back(fd);
-    ports.push_back(ntohs(address.sin_port));
-  }
-  for (int fd : sockets) ::close(fd);
-  return ports;
-}
-
-// GET http://127.0.0.1:port/metrics (HTTP/1.0, the whole answer; bounded by a 2 s timeout).
-std::string HttpGetMetrics(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return "";
-  timeval timeout{.tv_sec = 2, .tv_usec = 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
-  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  std::string answer;
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0) {
-    const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
-    if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
-        static_cast<ssize_t>(request.size())) {
-      char buffer[16384];
-      ssize_t n = 0;
-      while ((n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0) answer.append(buffer, n);
-    }
-  }
-  ::close(fd);
-  return answer;
-}
-
-// The value of densik_requests_total{method=METHOD,code=CODE} in a Prometheus exposition (0
-// when absent).
-uint64_t RequestCount(const std::string& exposition, const std::string& method,
-                      const std::string& code = "OK") {
-  std::istringstream lines(exposition);
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (!line.starts_with("densik_requests_total{")) continue;
-    if (line.find("method=\"" + method + "\"") == std::string::npos) continue;
-    if (line.find("code=\"" + code + "\"") == std::string::npos) continue;
-    return std::stoull(line.substr(line.rfind(' ') + 1));
-  }
-  return 0;
-}
-
 // The densik-server to run: DENSIK_REPLICA_SERVER from the environment (another build of it),
 // else the one built with this test.
 std::string ServerBinary() {
@@ -117,99 +44,25 @@ std::string ServerBinary() {
   return other != nullptr && *other != '\0' ? other : DENSIK_SERVER_BINARY;
 }
 
-// One densik-server process.
+// One replica: a densik-server process sharing the replicas' density cache.
 class Replica {
  public:
-  Replica(int index, std::filesystem::path log_dir) : index_(index), log_dir_(std::move(log_dir)) {}
-  ~Replica() { Stop(SIGKILL); }
+  Replica(int index, const std::filesystem::path& log_dir)
+      : process_(ServerBinary(), log_dir / ("replica-" + std::to_string(index) + ".log")) {}
 
-  // Starts the server on fresh free ports and waits until it is SERVING (bounded). Retries with
-  // other ports when the server exits early (a port taken in between).
+  // Starts the server on fresh free ports and waits until it is SERVING (bounded).
   void Start() {
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      const std::vector<int> ports = FreePorts(2);
-      port_ = ports[0];
-      metrics_port_ = ports[1];
-      log_path_ = log_dir_ / ("replica-" + std::to_string(index_) + ".log");
-      const std::vector<std::string> args = {ServerBinary(),
-                                             "--listen",
-                                             address(),
-                                             "--metrics",
-                                             "127.0.0.1:" + std::to_string(metrics_port_),
-                                             "--cache-dir",
-                                             DENSIK_REPLICA_CACHE_DIR,
-                                             "--threads",
-                                             "1",
-                                             "--drain-seconds",
-                                             "5"};
-      std::vector<char*> argv;
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      posix_spawn_file_actions_t actions;
-      posix_spawn_file_actions_init(&actions);
-      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-      const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-      posix_spawn_file_actions_destroy(&actions);
-      if (spawned != 0) {
-        throw std::runtime_error(std::string("cannot start densik-server: ") +
-                                 std::strerror(spawned));
-      }
-      // The first server of a fresh cache builds the densities (seconds); later ones load them.
-      densik::Client probe(address());
-      const auto give_up = std::chrono::system_clock::now() + 120s;
-      while (std::chrono::system_clock::now() < give_up) {
-        if (probe
-                .Health(densik::kInverseKinematicsService, std::chrono::system_clock::now() + 500ms)
-                .serving) {
-          return;
-        }
-        int status = 0;
-        if (::waitpid(pid_, &status, WNOHANG) == pid_) break;  // exited: try other ports
-        std::this_thread::sleep_for(20ms);
-      }
-      Stop(SIGKILL);
-    }
-    throw std::runtime_error("densik-server replica " + std::to_string(index_) +
-                             " did not become SERVING; see " + log_path_.string());
+    process_.Start(
+        {"--cache-dir", DENSIK_REPLICA_CACHE_DIR, "--threads", "1", "--drain-seconds", "5"});
   }
-
-  // Sends `signal` and reaps the process (bounded: SIGKILL after 20 s). @return its wait status.
-  int Stop(int signal) {
-    if (pid_ <= 0) return exit_status_;
-    ::kill(pid_, signal);
-    const auto give_up = Clock::now() + 20s;
-    int status = 0;
-    while (::waitpid(pid_, &status, WNOHANG) == 0) {
-      if (Clock::now() > give_up) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    pid_ = -1;
-    exit_status_ = status;
-    return status;
-  }
-
-  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-  uint64_t Solves() const { return RequestCount(HttpGetMetrics(metrics_port_), "Solve"); }
-  std::string Log() const {
-    std::ifstream in(log_path_);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-  bool running() const { return pid_ > 0; }
+  // Sends `signal` and reaps the process (bounded). @return its wait status.
+  int Stop(int signal) { return process_.Stop(signal); }
+  std::string address() const { return process_.address(); }
+  uint64_t Solves() const { return densik::testing::RequestCount(process_.Metrics(), "Solve"); }
+  std::string Log() const { return process_.Log(); }
 
  private:
-  int index_;
-  std::filesystem::path log_dir_;
-  std::filesystem::path log_path_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-  int metrics_port_ = 0;
-  int exit_status_ = 0;
+  densik::testing::ServerProcess process_;
 };
 
 class ReplicaTest : public ::testing::Test {

@@ -1,0 +1,221 @@
+// Helpers of the tests that run the densik-server binary as a child process: free local ports,
+// the Prometheus endpoint read over HTTP, and ServerProcess (spawn, wait for SERVING, signal,
+// restart on the same port). Header-only; the child is only ever signalled by its own pid.
+#pragma once
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "densik/client.h"
+
+extern char** environ;
+
+namespace densik::testing {
+
+/// Distinct free ports on 127.0.0.1: all sockets are bound at once (so the ports differ), then
+/// closed for the servers to take. A port taken by someone else in between makes that server
+/// fail to start, and ServerProcess::Start picks new ones.
+inline std::vector<int> FreePorts(int count) {
+  std::vector<int> sockets, ports;
+  for (int i = 0; i < count; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    address.sin_port = 0;
+    socklen_t length = sizeof(address);
+    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+      throw std::runtime_error(std::string("cannot pick a free port: ") + std::strerror(errno));
+    }
+    sockets.push_back(fd);
+    ports.push_back(ntohs(address.sin_port));
+  }
+  for (int fd : sockets) ::close(fd);
+  return ports;
+}
+
+/// GET http://127.0.0.1:port/metrics (HTTP/1.0, the whole answer; bounded by a 2 s timeout).
+inline std::string HttpGetMetrics(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  timeval timeout{.tv_sec = 2, .tv_usec = 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  std::string answer;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0) {
+    const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
+        static_cast<ssize_t>(request.size())) {
+      char buffer[16384];
+      ssize_t n = 0;
+      while ((n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0) answer.append(buffer, n);
+    }
+  }
+  ::close(fd);
+  return answer;
+}
+
+/// The value of the first sample of metric `name` whose labels contain every one of `labels`
+/// (each written as in the exposition, e.g. `code="OK"`); 0 when there is none.
+inline double MetricValue(const std::string& exposition, const std::string& name,
+                          const std::vector<std::string>& labels = {}) {
+  std::istringstream lines(exposition);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (!line.starts_with(name)) continue;
+    const char next = line.size() > name.size() ? line[name.size()] : '\0';
+    if (next != '{' && next != ' ') continue;  // another metric with this name as its prefix
+    bool all = true;
+    for (const std::string& label : labels) all = all && line.find(label) != std::string::npos;
+    if (all) return std::stod(line.substr(line.rfind(' ') + 1));
+  }
+  return 0.0;
+}
+
+/// densik_requests_total{method=METHOD,code=CODE} (0 when absent).
+inline uint64_t RequestCount(const std::string& exposition, const std::string& method,
+                             const std::string& code = "OK") {
+  return static_cast<uint64_t>(MetricValue(exposition, "densik_requests_total",
+                                           {"method=\"" + method + "\"", "code=\"" + code + "\""}));
+}
+
+/// One densik-server process, listening on 127.0.0.1 with its metrics on another local port,
+/// its stdout and stderr in a log file (appended to across restarts).
+class ServerProcess {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  ServerProcess(std::string binary, std::filesystem::path log_path)
+      : binary_(std::move(binary)), log_path_(std::move(log_path)) {
+    std::filesystem::create_directories(log_path_.parent_path());
+    std::ofstream(log_path_, std::ios::trunc);
+  }
+  ~ServerProcess() { Stop(SIGKILL); }
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  /// Starts the server with `args` (besides --listen and --metrics) and waits until it is
+  /// SERVING (bounded). With `port` 0 it takes fresh free ports and retries with others when the
+  /// server exits early (a port taken in between); a given port (a restart where a server was)
+  /// is kept. @throws std::runtime_error when it does not become SERVING.
+  void Start(const std::vector<std::string>& args, int port = 0,
+             std::chrono::seconds bound = std::chrono::seconds(120)) {
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      Spawn(args, port);
+      if (WaitServing(bound)) return;
+      Stop(SIGKILL);
+    }
+    throw std::runtime_error("densik-server did not become SERVING; see " + log_path_.string());
+  }
+
+  /// Starts the server and returns at once. `port` as in Start.
+  void Spawn(const std::vector<std::string>& args, int port = 0) {
+    Stop(SIGKILL);
+    const std::vector<int> ports = FreePorts(2);
+    port_ = port != 0 ? port : ports[0];
+    metrics_port_ = ports[1];
+    std::vector<std::string> all = {binary_, "--listen", address(), "--metrics",
+                                    "127.0.0.1:" + std::to_string(metrics_port_)};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (const std::string& a : all) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawned != 0) {
+      pid_ = -1;
+      throw std::runtime_error(std::string("cannot start densik-server: ") +
+                               std::strerror(spawned));
+    }
+  }
+
+  /// Polls health until SERVING (true), the process exits or `bound` passes (false).
+  bool WaitServing(std::chrono::seconds bound) {
+    using namespace std::chrono_literals;
+    densik::Client probe(address());
+    const auto give_up = std::chrono::system_clock::now() + bound;
+    while (std::chrono::system_clock::now() < give_up && running()) {
+      if (probe.Health(kInverseKinematicsService, std::chrono::system_clock::now() + 500ms)
+              .serving) {
+        return true;
+      }
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {  // exited: reaped here
+        pid_ = -1;
+        exit_status_ = status;
+        return false;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  }
+
+  /// Sends `signal` to the child and reaps it (bounded: SIGKILL after 20 s). @return its wait
+  /// status (that of the last exit when it is not running).
+  int Stop(int signal) {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, signal);
+    const auto give_up = Clock::now() + std::chrono::seconds(20);
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (Clock::now() > give_up) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    pid_ = -1;
+    exit_status_ = status;
+    return status;
+  }
+
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  int port() const { return port_; }
+  int metrics_port() const { return metrics_port_; }
+  pid_t pid() const { return pid_; }
+  bool running() const { return pid_ > 0; }
+  std::string Metrics() const { return HttpGetMetrics(metrics_port_); }
+  std::string Log() const {
+    std::ifstream in(log_path_);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+ private:
+  std::string binary_;
+  std::filesystem::path log_path_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int metrics_port_ = 0;
+  int exit_status_ = 0;
+};
+
+}  // namespace densik::testing
