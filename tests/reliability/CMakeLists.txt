@@ -1,0 +1,39 @@
+# Reliability (issue 6): deadlines and cancellation, every limit gone over by one, kill -9 of
+# the server binary mid-load and mid-cache-write, and a short soak. Timing in these tests is
+# only ever a generous bound.
+find_package(GTest REQUIRED)
+
+add_executable(densik_reliability_tests
+  deadline_test.cc
+  limits_test.cc
+  kill9_test.cc
+  client_retry_test.cc
+)
+target_link_libraries(densik_reliability_tests PRIVATE
+  densik::service densik::client densik::proto densik::core GTest::gtest GTest::gtest_main)
+target_compile_definitions(densik_reliability_tests PRIVATE
+  DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
+  DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>"
+  # Shared by the in-process servers of the suite: the first builds the densities.
+  DENSIK_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/density-cache"
+  DENSIK_TEST_LOG_DIR="${CMAKE_CURRENT_BINARY_DIR}/logs")
+add_dependencies(densik_reliability_tests densik-server)
+
+# One ctest per suite. The kill -9 tests run server processes under load on two cores: alone
+# among the server tests, under the lock the client and replica tests take.
+foreach(suite DeadlineTest StreamCancelTest LimitsTest ClientRetryTest)
+  add_test(NAME reliability.${suite}
+           COMMAND densik_reliability_tests --gtest_filter=${suite}.*)
+  set_tests_properties(reliability.${suite} PROPERTIES TIMEOUT 120 LABELS "reliability;server")
+endforeach()
+add_test(NAME reliability.Kill9Test COMMAND densik_reliability_tests --gtest_filter=Kill9Test.*)
+set_tests_properties(reliability.Kill9Test PROPERTIES
+  TIMEOUT 180 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
+
+# The soak in its short form: scripts/soak.sh 30 (RSS growth under 1% after warm-up, no error).
+add_test(NAME reliability.soak
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(reliability.soak PROPERTIES
+  TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "soak;reliability;server"
+  ENVIRONMENT "DENSIK_SERVER=$<TARGET_FILE:densik-server>;DENSIK_LOADTEST=$<TARGET_FILE:densik-loadtest>;SOAK_DIR=${CMAKE_CURRENT_BINARY_DIR}/soak")

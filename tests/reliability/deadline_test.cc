@@ -1,0 +1,186 @@
+// Deadlines and cancellation: a SolveBatch whose deadline passes stops solving (the engine
+// checks the deadline between chunks, before gRPC's own cancellation) and answers
+// DEADLINE_EXCEEDED promptly, leaving the workers free; cancelled SolveStreams end and their
+// reactors are deleted, however many times it happens.
+#include <future>
+#include <thread>
+
+#include "reliability_support.h"
+
+namespace densik::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+class DeadlineTest : public ::testing::Test {
+ protected:
+  static constexpr int kRepeats = 10;  // 84,000 targets: about a second of ABC on two workers
+
+  static void SetUpTestSuite() {
+    server::ServerConfig config = CachedConfig(/*metrics=*/true);
+    config.limits.max_batch = 100000;
+    server_ = StartServer(config).release();
+  }
+  static void TearDownTestSuite() { delete server_; }
+
+  void SetUp() override { stub_ = v1::InverseKinematics::NewStub(Connect(server_->port())); }
+
+  // A batch of every bench target kRepeats times, ABC, against bench map 1 by map_id.
+  v1::SolveBatchRequest LargeBatch() {
+    v1::PutObstacleMapRequest put;
+    *put.mutable_grid() = ToProto(BenchMap(1));
+    v1::PutObstacleMapResponse id;
+    EXPECT_TRUE(stub_->PutObstacleMap(Context().get(), put, &id).ok());
+    v1::SolveBatchRequest batch;
+    batch.set_map_id(id.map_id());
+    batch.mutable_options()->set_avoidance(v1::AVOIDANCE_ABC);
+    const std::vector<Pose2> targets = BenchTargets();
+    for (int r = 0; r < kRepeats; ++r) {
+      for (const Pose2& t : targets) *batch.add_targets() = ToProto(t);
+    }
+    return batch;
+  }
+
+  static server::Server* server_;
+  std::unique_ptr<v1::InverseKinematics::Stub> stub_;
+};
+
+server::Server* DeadlineTest::server_ = nullptr;
+
+TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorkers) {
+  const v1::SolveBatchRequest batch = LargeBatch();
+  // The whole batch takes far longer than the deadline: a twentieth of it (by count), timed,
+  // makes sure the test proves something on any machine.
+  v1::SolveBatchRequest part = batch;
+  part.mutable_targets()->DeleteSubrange(batch.targets_size() / 20,
+                                         batch.targets_size() - batch.targets_size() / 20);
+  v1::SolveBatchResponse part_response;
+  const Clock::time_point part_start = Clock::now();
+  ASSERT_TRUE(stub_->SolveBatch(Context(60).get(), part, &part_response).ok());
+  const double full_estimate_s = 20.0 * SecondsSince(part_start);
+
+  const std::string metrics_before = HttpGetMetrics(server_->metrics_port());
+  const double solves_before = SolvesTotal(metrics_before);
+  const uint64_t expired_before = RequestCount(metrics_before, "SolveBatch", "DEADLINE_EXCEEDED");
+  // Long enough for the 2.4 MB request to arrive and the workers to start, far shorter than the
+  // batch.
+  constexpr double kDeadlineS = 0.3;
+  ASSERT_GT(full_estimate_s, 4 * kDeadlineS) << "the batch is too small to outlast its deadline";
+  v1::SolveBatchResponse response;
+  const Clock::time_point start = Clock::now();
+  const grpc::Status status = stub_->SolveBatch(Context(kDeadlineS).get(), batch, &response);
+  const double answered_s = SecondsSince(start);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  EXPECT_LT(answered_s, kDeadlineS + 2.0);
+
+  // The server answers DEADLINE_EXCEEDED itself, promptly, and stops within a chunk: no call in
+  // flight soon after, most of the work left undone.
+  EXPECT_TRUE(Eventually([&] {
+    return RequestCount(HttpGetMetrics(server_->metrics_port()), "SolveBatch",
+                        "DEADLINE_EXCEEDED") == expired_before + 1;
+  })) << "the server did not answer the batch DEADLINE_EXCEEDED within 2 s of its deadline";
+  EXPECT_TRUE(Eventually([] { return server_->inflight_calls() == 0; }))
+      << server_->inflight_calls() << " calls still in flight";
+  const double solved = SolvesTotal(HttpGetMetrics(server_->metrics_port())) - solves_before;
+  EXPECT_LT(solved, batch.targets_size() / 2) << "the batch went on solving past its deadline";
+  std::printf(
+      "deadline %.0f ms: answered after %.3f s; the server solved %.0f of %d targets "
+      "before stopping (the whole batch: about %.1f s)\n",
+      kDeadlineS * 1e3, answered_s, solved, batch.targets_size(), full_estimate_s);
+
+  // The workers are free: a small batch and a Solve answer at once.
+  v1::SolveBatchRequest small = part;
+  small.mutable_targets()->DeleteSubrange(16, small.targets_size() - 16);
+  const Clock::time_point after = Clock::now();
+  v1::SolveBatchResponse small_response;
+  const grpc::Status small_status = stub_->SolveBatch(Context(2).get(), small, &small_response);
+  EXPECT_TRUE(small_status.ok()) << small_status.error_message();
+  EXPECT_EQ(small_response.results_size(), 16);
+  ExpectHealthy(server_->port());
+  EXPECT_LT(SecondsSince(after), 2.0);
+}
+
+// The engine's own check, without gRPC: the deadline stops a batch that nobody cancels.
+TEST_F(DeadlineTest, EngineStopsAtTheDeadlineBetweenChunks) {
+  const v1::SolveBatchRequest batch = LargeBatch();
+  server::Engine& engine = server_->engine();
+  for (const double deadline_s : {-1.0, 0.2}) {
+    server::Engine::BatchJob job;
+    ASSERT_TRUE(engine.PrepareBatch(batch, &job).ok());
+    v1::SolveBatchResponse results;
+    std::promise<grpc::Status> done;
+    const Clock::time_point start = Clock::now();
+    engine.RunBatch(
+        job, &results,
+        std::chrono::system_clock::now() +
+            std::chrono::milliseconds(static_cast<int64_t>(deadline_s * 1000)),
+        [] { return false; }, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+    std::future<grpc::Status> answer = done.get_future();
+    ASSERT_EQ(answer.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+    const grpc::Status status = answer.get();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+    EXPECT_LT(SecondsSince(start), 2.0);
+    int solved = 0;
+    for (const v1::SolveResponse& r : results.results()) solved += r.states_size() > 0 ? 1 : 0;
+    if (deadline_s < 0) {
+      EXPECT_EQ(solved, 0) << "a batch past its deadline solved targets";
+    } else {
+      EXPECT_GT(solved, 0) << "the workers did not start within 200 ms";
+      EXPECT_LT(solved, batch.targets_size() / 2);
+    }
+  }
+  ExpectHealthy(server_->port());
+}
+
+TEST(StreamCancelTest, CancelledStreamsFreeTheirReactors) {
+  server::ServerConfig config = CachedConfig(/*metrics=*/true);
+  config.limits.max_streams = 16;
+  auto server = StartServer(config);
+  auto stub = v1::InverseKinematics::NewStub(Connect(server->port()));
+  const std::vector<Pose2> targets = BenchTargets();
+  // Cancelled streams must give their slots back: 40 rounds of 16 (the limit) would be refused
+  // from the second round on if a single reactor were leaked.
+  constexpr int kRounds = 40;
+  constexpr int kStreams = 16;
+  int cancelled = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
+    std::vector<std::unique_ptr<grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveResponse>>>
+        streams;
+    for (int k = 0; k < kStreams; ++k) {
+      contexts.push_back(Context(30));
+      streams.push_back(stub->SolveStream(contexts.back().get()));
+      v1::SolveRequest request;
+      *request.mutable_target() = ToProto(targets[static_cast<size_t>(round * kStreams + k)]);
+      ASSERT_TRUE(streams.back()->Write(request));
+      v1::SolveResponse response;
+      ASSERT_TRUE(streams.back()->Read(&response)) << "round " << round << ", stream " << k;
+      ASSERT_EQ(response.states_size(), 17);
+      // Mid-stream: one more request the server may be reading, solving or answering.
+      ASSERT_TRUE(streams.back()->Write(request));
+    }
+    ASSERT_EQ(server->open_streams(), kStreams);
+    for (int k = 0; k < kStreams; ++k) {
+      contexts[static_cast<size_t>(k)]->TryCancel();
+      const grpc::Status s = streams[static_cast<size_t>(k)]->Finish();
+      EXPECT_EQ(s.error_code(), grpc::StatusCode::CANCELLED) << s.error_message();
+      cancelled += s.error_code() == grpc::StatusCode::CANCELLED ? 1 : 0;
+    }
+    ASSERT_TRUE(Eventually([&] { return server->open_streams() == 0; }))
+        << "round " << round << ": " << server->open_streams() << " stream reactors left";
+    ASSERT_TRUE(Eventually([&] { return server->inflight_calls() == 0; }))
+        << "round " << round << ": " << server->inflight_calls() << " calls in flight";
+  }
+  EXPECT_EQ(cancelled, kRounds * kStreams);
+  const std::string metrics = HttpGetMetrics(server->metrics_port());
+  EXPECT_EQ(MetricValue(metrics, "densik_streams_open"), 0.0);
+  EXPECT_EQ(MetricValue(metrics, "densik_inflight_calls"), 0.0);
+  ExpectHealthy(server->port());
+}
+
+}  // namespace
+}  // namespace densik::test

@@ -1,0 +1,75 @@
+// Helpers of the reliability tests: in-process servers that load their densities from a cache
+// shared by the suite, the server's own metrics, and the health check every limit test ends
+// with.
+#pragma once
+
+#include <sstream>
+#include <string>
+
+#include "../common/server_process.h"
+#include "../integration/test_support.h"
+#include "engine.h"
+
+namespace densik::test {
+
+using densik::testing::HttpGetMetrics;
+using densik::testing::MetricValue;
+using densik::testing::RequestCount;
+
+/// TestConfig with the suite's density cache, so that only the first server builds, and
+/// (unless `metrics`) no metrics endpoint.
+inline server::ServerConfig CachedConfig(bool metrics = false) {
+  server::ServerConfig config = TestConfig();
+  config.cache_dir = DENSIK_TEST_CACHE_DIR;
+  if (!metrics) config.metrics_listen.clear();
+  return config;
+}
+
+/// Solves counted by the server (densik_solves_total over every outcome).
+inline double SolvesTotal(const std::string& exposition) {
+  std::istringstream lines(exposition);
+  std::string line;
+  double total = 0.0;
+  while (std::getline(lines, line)) {
+    if (line.starts_with("densik_solves_total{"))
+      total += std::stod(line.substr(line.rfind(' ') + 1));
+  }
+  return total;
+}
+
+inline v1::SolveRequest GoodSolveRequest() {
+  v1::SolveRequest request;
+  request.mutable_target()->set_x(8.0);
+  request.mutable_target()->set_y(4.0);
+  request.mutable_target()->set_theta(0.5);
+  return request;
+}
+
+/// The server still serves: health SERVING, and a Solve answers (each within 2 s).
+inline void ExpectHealthy(int port) {
+  auto channel = Connect(port);
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  grpc::Status status;
+  EXPECT_EQ(HealthStatus(*health, server::kServiceName, &status, 2.0),
+            grpc::health::v1::HealthCheckResponse::SERVING)
+      << status.error_message();
+  auto stub = v1::InverseKinematics::NewStub(channel);
+  v1::SolveResponse response;
+  const grpc::Status s = stub->Solve(Context(2.0).get(), GoodSolveRequest(), &response);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(response.states_size(), 17);
+}
+
+/// Polls `condition` every millisecond until it holds or `seconds` pass; returns it.
+template <typename Condition>
+bool Eventually(Condition condition, double seconds = 2.0) {
+  const auto give_up = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() >= give_up) return condition();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+}  // namespace densik::test
