@@ -1,4 +1,5 @@
 // densik-server: the gRPC inverse-kinematics service (DESIGN.md sections 5 and 9).
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   double drain_seconds = 10.0;
   bool no_reflection = false;
+  int malloc_arenas = 2;
 
   CLI::App app{"densik-server: inverse kinematics of discretely-actuated manipulators over gRPC"};
   app.add_option("--listen", config.listen, "gRPC address HOST:PORT (port 0: any free port)")
@@ -77,7 +79,23 @@ int main(int argc, char** argv) {
                  "on SIGINT/SIGTERM, how long in-flight calls may take to finish")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--malloc-arenas", malloc_arenas,
+                 "glibc malloc arenas, with fixed trim and mmap thresholds (0: glibc's defaults); "
+                 "keeps the resident memory of a long-running server from creeping up")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
+  // Before any thread starts. With glibc's defaults every thread that allocates under
+  // contention gets an arena of its own that keeps its high-water mark resident, and a freed
+  // large block raises the trim threshold (up to 64 MiB) so that freed memory stays resident:
+  // the soak measured +58% RSS over 300 s (steps of ~11 MiB as gRPC's threads took new arenas),
+  // +4% with 2 arenas alone, and a flat RSS with 2 arenas and the thresholds fixed at glibc's
+  // initial 128 KiB (heaptrack: no leak; the heap in use stays at ~22 MB).
+  if (malloc_arenas > 0) {
+    mallopt(M_ARENA_MAX, malloc_arenas);
+    mallopt(M_MMAP_THRESHOLD, 128 << 10);
+    mallopt(M_TRIM_THRESHOLD, 128 << 10);
+  }
   config.reflection = !no_reflection;
   spdlog::set_level(spdlog::level::from_str(log_level));
 
