@@ -1,6 +1,7 @@
 #include "density_cache.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <bit>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <span>
 #include <stdexcept>
@@ -252,6 +254,25 @@ void ThrowErrno(const std::string& what, const std::filesystem::path& path) {
                            std::strerror(errno));
 }
 
+// Removes the temporary files `<path>.tmp.<pid>` that writers killed mid-write left behind
+// (their process no longer exists); those of live writers (another server sharing the folder)
+// stay. Best effort: errors are ignored.
+void RemoveStaleTemporaries(const std::filesystem::path& path) {
+  const std::string prefix = path.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(path.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const std::string pid_text = name.substr(prefix.size());
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(pid_text.c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::filesystem::remove(entry.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
 const char* CacheStatusName(CacheStatus status) {
@@ -388,6 +409,7 @@ void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& mani
   header.num_functions = static_cast<uint32_t>(std::max(densities.num_modules() - 1, 0));
 
   const std::filesystem::path path = DensityCachePath(dir, manipulator);
+  RemoveStaleTemporaries(path);
   const std::filesystem::path temp = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowErrno("cannot create", temp);

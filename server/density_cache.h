@@ -50,7 +50,8 @@ CacheLoadResult LoadDensityCache(const std::filesystem::path& dir, const Manipul
                                  const DensityGridSpec& spec);
 
 /// Writes the cache file atomically: a temporary file in `dir`, fsync, rename, fsync of `dir`.
-/// Creates `dir` when missing. @throws std::runtime_error on an I/O error.
+/// Creates `dir` when missing. First removes the temporary files of writers that no longer
+/// run (killed mid-write). @throws std::runtime_error on an I/O error.
 void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& manipulator,
                        const SectionDensities& densities);
 

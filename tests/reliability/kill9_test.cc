@@ -245,7 +245,9 @@ TEST(Kill9Test, KilledWhileWritingTheCacheNeverLeavesAHalfWrittenFile) {
   const std::filesystem::path file = dir.path() / "paper-17.densities";
   ASSERT_TRUE(WaitForFile(file, 60s));
   ASSERT_EQ(server.Stop(SIGTERM), 0);
-  ExpectNoHalfWrittenCache(dir.path(), "after a clean run");
+  // The writer also removed the temporary file the killed one left.
+  EXPECT_FALSE(ExpectNoHalfWrittenCache(dir.path(), "after a clean run"))
+      << "a killed writer's temporary file was left behind";
 
   // A truncated cache (as an unsynced write would leave it) is detected and rebuilt.
   const auto size = std::filesystem::file_size(file);
