@@ -31,9 +31,11 @@ set_tests_properties(reliability.Kill9Test PROPERTIES
   TIMEOUT 180 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
 
 # The soak in its short form: scripts/soak.sh 30 (RSS growth under 1% after warm-up, no error).
+# The allocator settles over the first ~15 s (+1-2% in the 300 s runs), so the short form warms
+# up for half of its run; the long form (scripts/soak.sh 300) warms up for its first fifth.
 add_test(NAME reliability.soak
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(reliability.soak PROPERTIES
   TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "soak;reliability;server"
-  ENVIRONMENT "DENSIK_SERVER=$<TARGET_FILE:densik-server>;DENSIK_LOADTEST=$<TARGET_FILE:densik-loadtest>;SOAK_DIR=${CMAKE_CURRENT_BINARY_DIR}/soak")
+  ENVIRONMENT "WARMUP=15;DENSIK_SERVER=$<TARGET_FILE:densik-server>;DENSIK_LOADTEST=$<TARGET_FILE:densik-loadtest>;SOAK_DIR=${CMAKE_CURRENT_BINARY_DIR}/soak")
