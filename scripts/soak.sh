@@ -45,10 +45,11 @@ trap cleanup EXIT
   --log-level info > "$SOAK_DIR/server.log" 2>&1 &
 SERVER_PID=$!
 PIDS+=("$SERVER_PID")
-# The first log line names the port the kernel picked: "listening on 127.0.0.1:0 (port N)".
+# The first log line names the port the kernel picked: "listening on 127.0.0.1:0 (port N)" (or
+# "(port N, plaintext)").
 PORT=""
 for _ in $(seq 1 600); do
-  PORT=$(sed -n 's/.*listening on .* (port \([0-9]*\)).*/\1/p' "$SOAK_DIR/server.log" | head -n 1)
+  PORT=$(sed -n 's/.*listening on .* (port \([0-9]*\)[,)].*/\1/p' "$SOAK_DIR/server.log" | head -n 1)
   [ -n "$PORT" ] && break
   kill -0 "$SERVER_PID" 2> /dev/null || { echo "soak.sh: densik-server exited" >&2; cat "$SOAK_DIR/server.log" >&2; exit 1; }
   sleep 0.1
