@@ -36,6 +36,9 @@ struct RequestLimits {
   double max_time_budget_ms = 1000.0;
   /// Widest beam a request may ask for.
   int max_beam_width = 1024;
+  /// Most SolveStream calls open at once (over all clients); one more is refused with
+  /// RESOURCE_EXHAUSTED.
+  int max_streams = 256;
 };
 
 /// The obstacles a request names.
