@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::condition_variable cv;
   std::optional<grpc::Status> result;
   engine.RunBatch(
-      job, &response, [] { return false; },
+      job, &response, std::chrono::system_clock::time_point::max(), [] { return false; },
       [&](grpc::Status s) {
         std::lock_guard<std::mutex> lock(mutex);
         result = std::move(s);
