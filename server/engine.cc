@@ -204,7 +204,12 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
             break;
           }
           if (state->cancelled()) {
-            state->StopFor(kCancelled);
+            // gRPC cancels a call when its deadline timer fires, which can be seen here a
+            // moment before this thread's clock reaches the deadline: a cancellation within
+            // the last 50 ms before the deadline is the deadline's.
+            const bool at_deadline = std::chrono::system_clock::now() >=
+                                     state->deadline - std::chrono::milliseconds(50);
+            state->StopFor(at_deadline ? kDeadline : kCancelled);
             break;
           }
           for (int k = begin; k < std::min(begin + kChunk, n); ++k) {
