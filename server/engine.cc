@@ -207,8 +207,8 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
             // gRPC cancels a call when its deadline timer fires, which can be seen here a
             // moment before this thread's clock reaches the deadline: a cancellation within
             // the last 50 ms before the deadline is the deadline's.
-            const bool at_deadline = std::chrono::system_clock::now() >=
-                                     state->deadline - std::chrono::milliseconds(50);
+            const bool at_deadline =
+                std::chrono::system_clock::now() >= state->deadline - std::chrono::milliseconds(50);
             state->StopFor(at_deadline ? kDeadline : kCancelled);
             break;
           }
