@@ -123,6 +123,10 @@ Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 
 void Server::Start() {
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT by default: a second server on a busy port would bind it too and
+  // silently share its connections (tests running in parallel saw another server's TLS
+  // certificate). One port, one server: a busy port fails the start instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetOption(std::make_unique<ReflectionOption>(config_.reflection));
   builder.AddListeningPort(config_.listen, credentials_, &port_);
   builder.SetMaxReceiveMessageSize(config_.max_message_bytes);
