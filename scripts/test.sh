@@ -50,6 +50,7 @@ stage_done "stage 1 (Release)"
 # builds a plain consumer against the installed, sanitized libraries, which cannot link
 # without the sanitizer runtime: it checks packaging, which stage 1 covers, so it is left out.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
@@ -58,7 +59,9 @@ if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDENSIK_WERROR=ON -DDENSIK_FUZZ=ON \
     -DDENSIK_BUILD_BENCHMARKS=OFF -DDENSIK_BUILD_TESTS=ON
   cmake --build "$BUILD_DIR-asan" -j "$JOBS"
-  ctest --test-dir "$BUILD_DIR-asan" --output-on-failure -j "$JOBS" --timeout 900 -LE install
+  # The soak's RSS bar measures the allocator, which ASan replaces (its quarantine holds freed
+  # memory on purpose): the soak runs in stage 1 only.
+  ctest --test-dir "$BUILD_DIR-asan" --output-on-failure -j "$JOBS" --timeout 900 -LE 'install|soak'
   stage_done "stage 2 (ASan + UBSan)"
 fi
 
@@ -70,7 +73,8 @@ if [ "${SKIP_TSAN:-0}" != "1" ]; then
   cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_core_tests
   # The core tests carry no label; the other suites do.
   ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure -j "$JOBS" --timeout 900 \
-    -LE 'integration|client|replicas|fuzz|install' -E '_NOT_BUILT$'
+    -LE 'integration|client|replicas|fuzz|install|reliability|security|server|soak' \
+    -E '_NOT_BUILT$'
   if [ "${TSAN_GRPC:-0}" = "1" ]; then
     cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_integration_tests \
       densik_client_unit_tests densik_client_tests densik_replica_tests densik-server densik-cli \
