@@ -30,6 +30,19 @@
 #include "densik/client.h"
 #include "densik/map_io.h"
 
+// How long a SIGTERM may additionally wait for a replica's reachability-table build.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kTableBuildAllowanceS = 10.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr double kTableBuildAllowanceS = 10.0;
+#else
+constexpr double kTableBuildAllowanceS = 2.0;
+#endif
+#else
+constexpr double kTableBuildAllowanceS = 2.0;
+#endif
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -265,7 +278,9 @@ void ReplicaTest::KillMidLoad(bool then_sigterm) {
         << "SIGTERM: wait status " << terminated << "\n"
         << replicas_[1]->Log();
     EXPECT_NE(replicas_[1]->Log().find("stopped after draining"), std::string::npos);
-    EXPECT_LT(drain_s, 6.0);  // --drain-seconds 5 bounds it
+    // --drain-seconds 5 bounds the drain; a SIGTERM while the replica still builds its
+    // reachability table also waits for that build (about 1 s, several under sanitizers).
+    EXPECT_LT(drain_s, 6.0 + kTableBuildAllowanceS);
   }
 
   wait_for_progress(load.ok() + 1000, 5s);
