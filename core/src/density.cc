@@ -324,13 +324,15 @@ DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min
       for (int ix = 0; ix < size_x; ++ix) f.scale_ = std::max(f.scale_, value(b, ix, iy));
     }
   }
-  f.codes_.assign(out_plane * f.occupied_bins_.size() + 1, 0);
-  for (size_t p = 0; p < f.occupied_bins_.size(); ++p) {
+  const size_t num_planes = f.occupied_bins_.size();
+  f.codes_.assign(out_plane * num_planes + 1, 0);
+  for (size_t p = 0; p < num_planes; ++p) {
     const int b = f.occupied_bins_[p];
     for (int iy = 0; iy < f.size_y_; ++iy) {
       for (int ix = 0; ix < f.size_x_; ++ix) {
-        f.codes_[p * out_plane + static_cast<size_t>(iy) * f.size_x_ + ix] =
-            EncodeDensity(value(b, ix + lo_x, iy + lo_y), f.scale_);
+        const size_t cell =
+            static_cast<size_t>(iy) * static_cast<size_t>(f.size_x_) + static_cast<size_t>(ix);
+        f.codes_[cell * num_planes + p] = EncodeDensity(value(b, ix + lo_x, iy + lo_y), f.scale_);
       }
     }
   }
@@ -341,7 +343,6 @@ DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min
 
 void DensityFunction::BuildOrientationTables() {
   const int bins = spec_.orientation_bins;
-  const size_t out_plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
   plane_of_bin_.assign(static_cast<size_t>(bins), -1);
   for (size_t p = 0; p < occupied_bins_.size(); ++p) {
     plane_of_bin_[static_cast<size_t>(occupied_bins_[p])] = static_cast<int>(p);
@@ -356,8 +357,8 @@ void DensityFunction::BuildOrientationTables() {
     while (plane_at(b - below) < 0) ++below;
     while (plane_at(b + 1 + above) < 0) ++above;
     Bracket& bracket = brackets_[static_cast<size_t>(b)];
-    bracket.offset_lo = static_cast<size_t>(plane_at(b - below)) * out_plane;
-    bracket.offset_hi = static_cast<size_t>(plane_at(b + 1 + above)) * out_plane;
+    bracket.plane_lo = static_cast<size_t>(plane_at(b - below));
+    bracket.plane_hi = static_cast<size_t>(plane_at(b + 1 + above));
     bracket.pos_lo = b - below;
     bracket.inv_span = 1.0 / (1 + above + below);
   }
@@ -424,9 +425,10 @@ inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) cons
   const double t = (pose.theta() + std::numbers::pi) * inv_bin_width_;
   const int bin = std::clamp(static_cast<int>(t), 0, spec_.orientation_bins - 1);
   const Bracket& bracket = brackets_[static_cast<size_t>(bin)];
-  const size_t cell =
-      static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix);
-  return {bracket.offset_lo + cell, bracket.offset_hi + cell,
+  const size_t cell_start =
+      (static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix)) *
+      occupied_bins_.size();
+  return {cell_start + bracket.plane_lo, cell_start + bracket.plane_hi,
           (t - bracket.pos_lo) * bracket.inv_span};
 }
 
@@ -463,11 +465,9 @@ double DensityFunction::CellMass(int cell_x, int cell_y, int bin) const {
   if (bin < 0 || bin >= spec_.orientation_bins) return 0.0;
   const int p = plane_of_bin_[static_cast<size_t>(bin)];
   if (p < 0) return 0.0;
-  const size_t plane = static_cast<size_t>(size_x_) * static_cast<size_t>(size_y_);
-  return DecodeDensity(
-      codes_[static_cast<size_t>(p) * plane +
-             static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix)],
-      scale_);
+  const size_t cell =
+      static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix);
+  return DecodeDensity(codes_[cell * occupied_bins_.size() + static_cast<size_t>(p)], scale_);
 }
 
 double DensityFunction::TotalMass() const {

@@ -53,8 +53,10 @@ class DensityFunction {
   const std::vector<int>& occupied_bins() const { return occupied_bins_; }
   /// Bytes of heap memory held.
   size_t memory_bytes() const;
-  /// The stored values, plane by plane (one plane per occupied bin), row-major within a plane,
-  /// as 16-bit codes of value / scale() (see DecodeDensity).
+  /// The stored values cell by cell, cells row-major over the box, each cell holding one value
+  /// per occupied bin in the order of occupied_bins(), as 16-bit codes of value / scale() (see
+  /// DecodeDensity). Cell-major: the two bins a lookup interpolates between sit side by side in
+  /// memory, so that a lookup costs one cache miss instead of two.
   const std::vector<uint16_t>& codes() const { return codes_; }
   /// The largest value stored; codes are relative to it.
   double scale() const { return scale_; }
@@ -78,12 +80,12 @@ class DensityFunction {
  private:
   // Fills plane_of_bin_ and brackets_ from occupied_bins_ and the box.
   void BuildOrientationTables();
-  // For a continuous bin coordinate t in [b, b + 1): the offsets of the planes of the nearest
-  // occupied bins at or below b and at or above b + 1 (circularly), and the interpolation
-  // weight of the upper one, w = (t - pos_lo) * inv_span.
+  // For a continuous bin coordinate t in [b, b + 1): the planes (indices into occupied_bins_)
+  // of the nearest occupied bins at or below b and at or above b + 1 (circularly), and the
+  // interpolation weight of the upper one, w = (t - pos_lo) * inv_span.
   struct Bracket {
-    size_t offset_lo = 0;
-    size_t offset_hi = 0;
+    size_t plane_lo = 0;
+    size_t plane_hi = 0;
     double pos_lo = 0.0;
     double inv_span = 0.0;
   };
@@ -125,7 +127,7 @@ inline double DecodeDensity(uint16_t code, double scale) {
 
 /// Version of the density build algorithm and storage. Bumped whenever a change could make
 /// a stored density differ from a fresh build, so that caches keyed on it are rebuilt.
-inline constexpr int kDensityBuildVersion = 1;
+inline constexpr int kDensityBuildVersion = 2;  // 2: cell-major codes
 
 /// Options of the density build.
 struct DensityBuildOptions {
