@@ -35,7 +35,7 @@ target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI1
 add_executable(densik-loadtest loadtest/main.cc)
 target_link_libraries(densik-loadtest PRIVATE densik::client densik_client_tools densik_loadstats
                                               CLI11::CLI11 nlohmann_json::nlohmann_json
-                                              Threads::Threads)
+                                              absl::synchronization Threads::Threads)
 
 include(cmake/install.cmake)
 install(TARGETS densik-cli densik-loadtest RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,6 +2,7 @@ add_library(densik_core
   src/se2.cc
   src/module.cc
   src/manipulator.cc
+  src/large_pages.cc
   src/density.cc
   src/obstacle_map.cc
   src/map_io.cc

@@ -35,7 +35,8 @@ target_link_libraries(densik_service
           Threads::Threads)
 
 add_executable(densik-server main.cc)
-target_link_libraries(densik-server PRIVATE densik::service CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(densik-server PRIVATE densik::service CLI11::CLI11 spdlog::spdlog
+                                            absl::synchronization)
 
 # Tools for scripts: wait for SERVING; run the paper's experiment through the server.
 find_package(nlohmann_json 3 REQUIRED)

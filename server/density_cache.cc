@@ -57,7 +57,7 @@ class Writer {
     bytes_.append(p, sizeof(T));
   }
   template <typename T>
-  void PutArray(const std::vector<T>& values) {
+  void PutArray(std::span<const T> values) {
     bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
   }
   const std::string& bytes() const { return bytes_; }
@@ -136,7 +136,7 @@ std::string SerializePayload(const SectionDensities& densities) {
 bool SameFunction(const DensityFunction& a, const DensityFunction& b) {
   return a.min_ix() == b.min_ix() && a.min_iy() == b.min_iy() && a.size_x() == b.size_x() &&
          a.size_y() == b.size_y() && a.scale() == b.scale() &&
-         a.occupied_bins() == b.occupied_bins() && a.codes() == b.codes();
+         a.occupied_bins() == b.occupied_bins() && std::ranges::equal(a.codes(), b.codes());
 }
 
 // Rebuilds one density function from its stored codes (DensityFunction::FromCodes validates
@@ -167,8 +167,7 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
   if (!codes.empty()) std::memcpy(codes.data(), code_bytes, codes.size() * sizeof(uint16_t));
   try {
     return DensityFunction::FromCodes(spec, min_ix, min_iy, size_x, size_y,
-                                      std::vector<int>(bins.begin(), bins.end()), scale,
-                                      std::move(codes));
+                                      std::vector<int>(bins.begin(), bins.end()), scale, codes);
   } catch (const std::invalid_argument& e) {
     *error = std::string("function parts disagree: ") + e.what();
     return std::nullopt;

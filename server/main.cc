@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <absl/synchronization/mutex.h>
 #include <google/protobuf/stubs/common.h>
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
@@ -32,6 +33,10 @@ double MiB(size_t bytes) { return static_cast<double>(bytes) / (1 << 20); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Debian builds Abseil without NDEBUG, which leaves absl::Mutex's deadlock detector on: every
+  // lock gRPC takes then updates a global lock graph under a global lock (about 6% of the
+  // server's CPU in a Solve load, perf). A debugging aid, off in a production process.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   densik::server::ServerConfig config;
   std::string log_level = "info";
   double drain_seconds = 10.0;

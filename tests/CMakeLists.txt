@@ -7,6 +7,7 @@ add_executable(densik_core_tests
   unit/se2_test.cc
   unit/manipulator_test.cc
   unit/density_test.cc
+  unit/large_pages_test.cc
   unit/map_io_test.cc
   unit/collision_test.cc
   unit/sectors_test.cc

@@ -5,6 +5,7 @@
 // was due, not from when it was sent, so that a stalled server cannot hide behind a stalled
 // client (coordinated omission); --concurrency then caps the calls in flight. Warm-up calls
 // are made first and not counted. Every run is bounded in count and in time.
+#include <absl/synchronization/mutex.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -569,6 +570,9 @@ densik::Avoidance ParseAvoidance(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As in densik-server: Debian's Abseil keeps absl::Mutex's deadlock detector on, a cost on
+  // every lock gRPC takes that would load this machine's cores beside the server under test.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   Config config;
   CLI::App app{"densik-loadtest: latency and throughput of densik-server"};
   app.add_option("--server", config.server, "gRPC target")->capture_default_str();

@@ -366,7 +366,7 @@ void DensityFunction::BuildOrientationTables() {
 
 DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy,
                                            int size_x, int size_y, std::vector<int> occupied_bins,
-                                           double scale, std::vector<uint16_t> codes) {
+                                           double scale, std::span<const uint16_t> codes) {
   ValidateSpec(spec);
   DensityFunction f;
   f.spec_ = spec;
@@ -399,7 +399,7 @@ DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_
   f.size_y_ = size_y;
   f.occupied_bins_ = std::move(occupied_bins);
   f.scale_ = scale;
-  f.codes_ = std::move(codes);
+  f.codes_.assign(codes.begin(), codes.end());
   f.BuildOrientationTables();
   return f;
 }

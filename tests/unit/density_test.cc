@@ -616,7 +616,7 @@ TEST(DensityFromCodesTest, RebuildsTheSameFunctionAndRejectsInconsistentParts) {
   const DensityFunction g =
       DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
                                  f.occupied_bins(), f.scale(), f.codes());
-  EXPECT_EQ(g.codes(), f.codes());
+  EXPECT_TRUE(std::ranges::equal(g.codes(), f.codes()));
   EXPECT_EQ(g.occupied_bins(), f.occupied_bins());
   for (double x = -4.0; x <= 4.0; x += 0.37) {
     for (double y = -4.0; y <= 4.0; y += 0.41) {

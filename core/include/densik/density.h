@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "densik/large_pages.h"
 #include "densik/manipulator.h"
 #include "densik/se2.h"
 
@@ -57,7 +58,7 @@ class DensityFunction {
   /// per occupied bin in the order of occupied_bins(), as 16-bit codes of value / scale() (see
   /// DecodeDensity). Cell-major: the two bins a lookup interpolates between sit side by side in
   /// memory, so that a lookup costs one cache miss instead of two.
-  const std::vector<uint16_t>& codes() const { return codes_; }
+  std::span<const uint16_t> codes() const { return codes_; }
   /// The largest value stored; codes are relative to it.
   double scale() const { return scale_; }
 
@@ -71,7 +72,7 @@ class DensityFunction {
   ///         or unsorted, a missing trailing zero code, a non-finite or negative scale).
   static DensityFunction FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
                                    int size_y, std::vector<int> occupied_bins, double scale,
-                                   std::vector<uint16_t> codes);
+                                   std::span<const uint16_t> codes);
   /// As FromDense, over one pointer per orientation bin to size_x * size_y values (row-major);
   /// nullptr is an empty plane. Internal use.
   static DensityFunction FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
@@ -109,8 +110,9 @@ class DensityFunction {
   std::vector<int> plane_of_bin_;  // -1 for an empty bin
   std::vector<Bracket> brackets_;  // per orientation bin
   double scale_ = 0.0;
-  // Codes, plus one trailing zero code that lookups outside the box read.
-  std::vector<uint16_t> codes_;
+  // Codes, plus one trailing zero code that lookups outside the box read. On huge pages: a
+  // solve reads them at random, one cache line per lookup.
+  std::vector<uint16_t, LargePageAllocator<uint16_t>> codes_;
 };
 
 /// Stored values are 16-bit floating-point codes of value / scale: 6 exponent bits (62 octaves
