@@ -2,6 +2,9 @@
 // request to the Engine and recording the call's status and latency. No solving here.
 #pragma once
 
+#include <google/protobuf/arena.h>
+#include <grpcpp/support/message_allocator.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -12,6 +15,41 @@
 #include "metrics.h"
 
 namespace densik::server {
+
+/// Gives each call of a unary method its request and response on one protobuf arena, freed
+/// with the call: a Solve answer holds 18 poses, a batch of 1000 answers 19,000 messages, each
+/// otherwise its own heap allocation and free (malloc and free took 12% of the server's CPU
+/// in a SolveBatch load). The first kInlineBytes live inside the holder itself.
+template <typename Request, typename Response>
+class ArenaMessageAllocator final : public grpc::MessageAllocator<Request, Response> {
+ public:
+  grpc::MessageHolder<Request, Response>* AllocateMessages() override { return new Holder(); }
+
+ private:
+  static constexpr size_t kInlineBytes = 4096;
+  class Holder final : public grpc::MessageHolder<Request, Response> {
+   public:
+    Holder() : arena_(Options(inline_block_)) {
+      this->set_request(google::protobuf::Arena::CreateMessage<Request>(&arena_));
+      this->set_response(google::protobuf::Arena::CreateMessage<Response>(&arena_));
+    }
+    void Release() override { delete this; }
+
+   private:
+    static google::protobuf::ArenaOptions Options(char* block) {
+      google::protobuf::ArenaOptions options;
+      options.initial_block = block;
+      options.initial_block_size = kInlineBytes;
+      options.start_block_size = 16 * 1024;
+      // Below glibc's mmap threshold (128 KiB here, server/main.cc): larger blocks would be
+      // mapped and unmapped with every batch, each page faulted in afresh.
+      options.max_block_size = 64 * 1024;
+      return options;
+    }
+    alignas(16) char inline_block_[kInlineBytes];
+    google::protobuf::Arena arena_;  // after the block it starts in
+  };
+};
 
 /// Per-method request counts by status code and latency histograms.
 class ServiceMetrics {
@@ -49,7 +87,10 @@ class ServiceMetrics {
 class InverseKinematicsService final : public v1::InverseKinematics::CallbackService {
  public:
   InverseKinematicsService(Engine& engine, ServiceMetrics& metrics)
-      : engine_(engine), metrics_(metrics) {}
+      : engine_(engine), metrics_(metrics) {
+    SetMessageAllocatorFor_Solve(&solve_allocator_);
+    SetMessageAllocatorFor_SolveBatch(&batch_allocator_);
+  }
 
   /// From now on, new calls are refused with UNAVAILABLE; calls in progress (streams
   /// included) go on. The first step of a graceful shutdown: gRPC's own Shutdown waits for
@@ -98,6 +139,8 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
 
   Engine& engine_;
   ServiceMetrics& metrics_;
+  ArenaMessageAllocator<v1::SolveRequest, v1::SolveResponse> solve_allocator_;
+  ArenaMessageAllocator<v1::SolveBatchRequest, v1::SolveBatchResponse> batch_allocator_;
   std::atomic<bool> draining_{false};
   std::atomic<int> open_streams_{0};
 };

@@ -1,5 +1,6 @@
 #include "densik/client.h"
 
+#include <google/protobuf/arena.h>
 #include <grpcpp/alarm.h>
 #include <grpcpp/grpcpp.h>
 
@@ -16,6 +17,17 @@
 namespace densik {
 
 namespace {
+
+// An asynchronous call parses its answer onto an arena the call owns: a SolveBatch answer of
+// 1000 results is 19,000 messages, otherwise as many heap allocations and frees on the
+// caller's threads. (A retried call clears the answer; the arena keeps its blocks until the
+// call ends, one answer's worth per attempt.) Blocks stay below glibc's mmap threshold.
+google::protobuf::ArenaOptions ResponseArenaOptions() {
+  google::protobuf::ArenaOptions options;
+  options.start_block_size = 1024;
+  options.max_block_size = 64 * 1024;
+  return options;
+}
 
 std::string JsonSeconds(std::chrono::milliseconds d) {
   char text[32];
@@ -203,7 +215,8 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   ObstacleMap map_;
   Deadline deadline_;
   Request request_;
-  Response response_;
+  google::protobuf::Arena arena_{ResponseArenaOptions()};
+  Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
   Issue issue_;
   Done done_;
   Stage stage_ = Stage::kById;
@@ -270,7 +283,8 @@ class RetryingCall : public std::enable_shared_from_this<RetryingCall<Request, R
   Issue issue_;
   Done done_;
   std::unique_ptr<grpc::ClientContext> context_;
-  Response response_;
+  google::protobuf::Arena arena_{ResponseArenaOptions()};
+  Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
 };
 
 template <typename Request, typename Response>

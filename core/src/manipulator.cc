@@ -17,12 +17,7 @@ Manipulator::Manipulator(std::string name, std::vector<Module> modules, Pose2 ba
   for (const Module& m : modules_) {
     if (!m.SameStatesAs(modules_.front())) identical_modules_ = false;
   }
-}
-
-double Manipulator::Reach() const {
-  double reach = 0.0;
-  for (const Module& m : modules_) reach += m.Reach();
-  return reach;
+  for (const Module& m : modules_) reach_ += m.Reach();
 }
 
 bool Manipulator::ValidStates(std::span<const int> states) const {

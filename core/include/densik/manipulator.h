@@ -26,7 +26,8 @@ class Manipulator {
   /// True when every module has the same states as the first (eq. 7 applies).
   bool identical_modules() const { return identical_modules_; }
   /// Sum of the modules' reaches: no configuration ends farther than this from the base.
-  double Reach() const;
+  /// Computed once (every served solve classifies its target against it).
+  double Reach() const { return reach_; }
 
   /// True when `states` holds one valid state index per module.
   bool ValidStates(std::span<const int> states) const;
@@ -43,6 +44,7 @@ class Manipulator {
   std::vector<Module> modules_;
   Pose2 base_;
   bool identical_modules_ = false;
+  double reach_ = 0.0;
 };
 
 /// A 64-bit digest of everything the density functions depend on: every module's state
