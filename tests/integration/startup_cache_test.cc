@@ -6,6 +6,7 @@
 #include <iterator>
 #include <thread>
 
+#include "../common/sanitizers.h"
 #include "density_cache.h"
 #include "test_support.h"
 
@@ -16,17 +17,7 @@ using grpc::health::v1::HealthCheckResponse;
 
 // ASan and TSan slow the density build down several times (19 s measured under ASan + UBSan on
 // a loaded 2-core machine against a few seconds in Release); the bound scales with them.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr double kSanitizerSlowdown = 6.0;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr double kSanitizerSlowdown = 6.0;
-#else
-constexpr double kSanitizerSlowdown = 1.0;
-#endif
-#else
-constexpr double kSanitizerSlowdown = 1.0;
-#endif
+constexpr double kSanitizerSlowdown = densik::testing::SanitizerSlowdown(6.0);
 
 TEST(StartupTest, HealthFlipsToServingOnceDensitiesAreResident) {
   server::ServerConfig config = TestConfig();

@@ -26,22 +26,13 @@
 #include <thread>
 #include <vector>
 
+#include "../common/sanitizers.h"
 #include "../common/server_process.h"
 #include "densik/client.h"
 #include "densik/map_io.h"
 
 // How long a SIGTERM may additionally wait for a replica's reachability-table build.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr double kTableBuildAllowanceS = 10.0;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr double kTableBuildAllowanceS = 10.0;
-#else
-constexpr double kTableBuildAllowanceS = 2.0;
-#endif
-#else
-constexpr double kTableBuildAllowanceS = 2.0;
-#endif
+constexpr double kTableBuildAllowanceS = densik::testing::kUnderSanitizer ? 10.0 : 2.0;
 
 namespace {
 
