@@ -1,6 +1,8 @@
 // Helpers of the tests that run the densik-server binary as a child process: free local ports,
 // the Prometheus endpoint read over HTTP, and ServerProcess (spawn, wait for SERVING, signal,
-// restart on the same port). Header-only; the child is only ever signalled by its own pid.
+// restart on the same port, or run with exactly the flags a test gives and wait for its exit).
+// Used by the reliability, replicas and security suites. Header-only; the child is only ever
+// signalled by its own pid.
 #pragma once
 
 #include <arpa/inet.h>
@@ -12,12 +14,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -102,18 +106,22 @@ inline uint64_t RequestCount(const std::string& exposition, const std::string& m
                                            {"method=\"" + method + "\"", "code=\"" + code + "\""}));
 }
 
-/// One densik-server process, listening on 127.0.0.1 with its metrics on another local port,
-/// its stdout and stderr in a log file (appended to across restarts).
+/// One densik-server process, its stdout and stderr in a log file (appended to across restarts).
+/// Either Start/Spawn run it on 127.0.0.1 with its metrics on another local port (free ports
+/// picked here, SERVING seen by a health probe), or SpawnWithArgs runs it with exactly the flags
+/// a test gives (e.g. TLS, --listen 127.0.0.1:0; the port is read from its SERVING log line).
 class ServerProcess {
  public:
   using Clock = std::chrono::steady_clock;
 
-  ServerProcess(std::string binary, std::filesystem::path log_path)
-      : binary_(std::move(binary)), log_path_(std::move(log_path)) {
+  /// `stop_signal`: what the destructor stops a server still running with (SIGKILL, or
+  /// SIGTERM to let it drain and exit; bounded either way).
+  ServerProcess(std::string binary, std::filesystem::path log_path, int stop_signal = SIGKILL)
+      : binary_(std::move(binary)), log_path_(std::move(log_path)), stop_signal_(stop_signal) {
     std::filesystem::create_directories(log_path_.parent_path());
     std::ofstream(log_path_, std::ios::trunc);
   }
-  ~ServerProcess() { Stop(SIGKILL); }
+  ~ServerProcess() { Stop(stop_signal_); }
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
 
@@ -135,13 +143,28 @@ class ServerProcess {
   void Spawn(const std::vector<std::string>& args, int port = 0) {
     Stop(SIGKILL);
     const std::vector<int> ports = FreePorts(2);
+    std::vector<std::string> all = {"--listen",
+                                    "127.0.0.1:" + std::to_string(port != 0 ? port : ports[0]),
+                                    "--metrics", "127.0.0.1:" + std::to_string(ports[1])};
+    all.insert(all.end(), args.begin(), args.end());
+    SpawnWithArgs(all);
     port_ = port != 0 ? port : ports[0];
     metrics_port_ = ports[1];
-    std::vector<std::string> all = {binary_, "--listen", address(), "--metrics",
-                                    "127.0.0.1:" + std::to_string(metrics_port_)};
+  }
+
+  /// Starts the server with exactly `args` (after the binary) and returns at once. port() is
+  /// known once WaitServing has read it from the log; metrics_port() stays 0.
+  void SpawnWithArgs(const std::vector<std::string>& args) {
+    Stop(SIGKILL);
+    port_ = 0;
+    metrics_port_ = 0;
+    std::error_code error;
+    const auto size = std::filesystem::file_size(log_path_, error);
+    log_offset_ = error ? 0 : static_cast<size_t>(size);
+    std::vector<std::string> all = {binary_};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
-    for (const std::string& a : all) argv.push_back(const_cast<char*>(a.c_str()));
+    for (std::string& a : all) argv.push_back(a.data());
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
@@ -157,25 +180,48 @@ class ServerProcess {
     }
   }
 
-  /// Polls health until SERVING (true), the process exits or `bound` passes (false).
-  bool WaitServing(std::chrono::seconds bound) {
+  /// Waits until the server is SERVING (true), exits or `bound` passes (false). Polls health
+  /// when the port is known (Start, Spawn), else reads the port from the "SERVING on port N"
+  /// line this run logs (SpawnWithArgs: the server may speak TLS).
+  bool WaitServing(std::chrono::seconds bound = std::chrono::seconds(120)) {
     using namespace std::chrono_literals;
+    const auto give_up = Clock::now() + bound;
+    if (port_ == 0) {
+      static const std::regex kServing("SERVING on port ([0-9]+)");
+      while (Clock::now() < give_up) {
+        const std::string log = Log();
+        const std::string run = log.substr(std::min(log_offset_, log.size()));
+        std::smatch m;
+        if (std::regex_search(run, m, kServing)) {
+          port_ = std::stoi(m[1]);
+          return true;
+        }
+        if (Reaped()) return false;
+        std::this_thread::sleep_for(20ms);
+      }
+      return false;
+    }
     densik::Client probe(address());
-    const auto give_up = std::chrono::system_clock::now() + bound;
-    while (std::chrono::system_clock::now() < give_up && running()) {
+    while (Clock::now() < give_up && running()) {
       if (probe.Health(kInverseKinematicsService, std::chrono::system_clock::now() + 500ms)
               .serving) {
         return true;
       }
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {  // exited: reaped here
-        pid_ = -1;
-        exit_status_ = status;
-        return false;
-      }
+      if (Reaped()) return false;
       std::this_thread::sleep_for(20ms);
     }
     return false;
+  }
+
+  /// Waits (bounded) for the server to exit by itself. @return its exit code, or -1 when it is
+  /// still running or was killed by a signal.
+  int WaitExit(std::chrono::seconds bound = std::chrono::seconds(30)) {
+    const auto give_up = Clock::now() + bound;
+    while (running() && !Reaped() && Clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (running()) return -1;
+    return WIFEXITED(exit_status_) ? WEXITSTATUS(exit_status_) : -1;
   }
 
   /// Sends `signal` to the child and reaps it (bounded: SIGKILL after 20 s). @return its wait
@@ -210,8 +256,20 @@ class ServerProcess {
   }
 
  private:
+  // Reaps the child if it has exited (recording its wait status). @return whether it is gone.
+  bool Reaped() {
+    int status = 0;
+    if (pid_ <= 0) return true;
+    if (::waitpid(pid_, &status, WNOHANG) != pid_) return false;
+    pid_ = -1;
+    exit_status_ = status;
+    return true;
+  }
+
   std::string binary_;
   std::filesystem::path log_path_;
+  int stop_signal_ = SIGKILL;
+  size_t log_offset_ = 0;  // where this run's output begins in the log
   pid_t pid_ = -1;
   int port_ = 0;
   int metrics_port_ = 0;

@@ -8,14 +8,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <future>
 #include <memory>
 #include <string>
 
+#include "../common/server_process.h"
 #include "densik/client.h"
+#include "listening_sockets.h"
 #include "metrics.h"
 #include "server.h"
-#include "server_process.h"
 
 namespace densik {
 namespace {
@@ -142,9 +144,9 @@ std::filesystem::path LogPath(const std::string& name) {
 // port), no reflection.
 TEST(ServerBinaryExposureTest, NoReflectionAndNoMetricsListener) {
   std::filesystem::create_directories(DENSIK_TEST_LOG_DIR);
-  ServerProcess server({"--listen", "127.0.0.1:0", "--metrics", "", "--no-reflection",
-                        "--cache-dir", DENSIK_TEST_CACHE_DIR, "--threads", "2"},
-                       LogPath("no-reflection-no-metrics"));
+  ServerProcess server(DENSIK_SERVER_BINARY, LogPath("no-reflection-no-metrics"), SIGTERM);
+  server.SpawnWithArgs({"--listen", "127.0.0.1:0", "--metrics", "", "--no-reflection",
+                        "--cache-dir", DENSIK_TEST_CACHE_DIR, "--threads", "2"});
   ASSERT_TRUE(server.WaitServing()) << server.Log();
   const std::vector<ListeningSocket> sockets = ListeningSockets(std::to_string(server.pid()));
   ASSERT_EQ(sockets.size(), 1u) << server.Log();
@@ -158,9 +160,9 @@ TEST(ServerBinaryExposureTest, NoReflectionAndNoMetricsListener) {
 // The binary's defaults but for ports: reflection on, metrics on the loopback for a bare port.
 TEST(ServerBinaryExposureTest, ReflectionOnAndMetricsOnLoopbackForABarePort) {
   std::filesystem::create_directories(DENSIK_TEST_LOG_DIR);
-  ServerProcess server({"--listen", "127.0.0.1:0", "--metrics", "0", "--cache-dir",
-                        DENSIK_TEST_CACHE_DIR, "--threads", "2"},
-                       LogPath("reflection-metrics"));
+  ServerProcess server(DENSIK_SERVER_BINARY, LogPath("reflection-metrics"), SIGTERM);
+  server.SpawnWithArgs({"--listen", "127.0.0.1:0", "--metrics", "0", "--cache-dir",
+                        DENSIK_TEST_CACHE_DIR, "--threads", "2"});
   ASSERT_TRUE(server.WaitServing()) << server.Log();
   const std::vector<ListeningSocket> sockets = ListeningSockets(std::to_string(server.pid()));
   ASSERT_EQ(sockets.size(), 2u) << server.Log();
@@ -174,8 +176,8 @@ TEST(ServerBinaryExposureTest, ReflectionOnAndMetricsOnLoopbackForABarePort) {
 
 TEST(ServerBinaryExposureTest, MalformedMetricsAddressIsAStartUpError) {
   std::filesystem::create_directories(DENSIK_TEST_LOG_DIR);
-  ServerProcess server({"--listen", "127.0.0.1:0", "--metrics", "9090,9091"},
-                       LogPath("bad-metrics"));
+  ServerProcess server(DENSIK_SERVER_BINARY, LogPath("bad-metrics"), SIGTERM);
+  server.SpawnWithArgs({"--listen", "127.0.0.1:0", "--metrics", "9090,9091"});
   EXPECT_EQ(server.WaitExit(), 1) << server.Log();
   EXPECT_NE(server.Log().find("--metrics '9090,9091'"), std::string::npos) << server.Log();
 }

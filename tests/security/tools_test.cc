@@ -4,11 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <string>
 
+#include "../common/server_process.h"
 #include "pki.h"
-#include "server_process.h"
 
 namespace densik {
 namespace {
@@ -40,9 +41,9 @@ class MutualTlsToolsTest : public ::testing::Test {
   void SetUp() override {
     const Pki& pki = Pki::Get();
     server_ =
-        std::make_unique<ServerProcess>(ServerArgs({"--tls-cert", pki.server_cert, "--tls-key",
-                                                    pki.server_key, "--tls-client-ca", pki.ca}),
-                                        LogPath("mtls-server"));
+        std::make_unique<ServerProcess>(DENSIK_SERVER_BINARY, LogPath("mtls-server"), SIGTERM);
+    server_->SpawnWithArgs(ServerArgs(
+        {"--tls-cert", pki.server_cert, "--tls-key", pki.server_key, "--tls-client-ca", pki.ca}));
     ASSERT_TRUE(server_->WaitServing()) << server_->Log();
   }
 
@@ -136,8 +137,8 @@ TEST_F(MutualTlsToolsTest, HealthProbeLoadtestAndBenchClient) {
 
 TEST(TlsToolsTest, TlsServerWithoutClientCaTakesAnyTlsClient) {
   const Pki& pki = Pki::Get();
-  ServerProcess server(ServerArgs({"--tls-cert", pki.server_cert, "--tls-key", pki.server_key}),
-                       LogPath("tls-server"));
+  ServerProcess server(DENSIK_SERVER_BINARY, LogPath("tls-server"), SIGTERM);
+  server.SpawnWithArgs(ServerArgs({"--tls-cert", pki.server_cert, "--tls-key", pki.server_key}));
   ASSERT_TRUE(server.WaitServing()) << server.Log();
   EXPECT_NE(server.Log().find("(port " + std::to_string(server.port()) + ", TLS)"),
             std::string::npos)
@@ -174,7 +175,9 @@ TEST(TlsToolsTest, ServerStartUpErrorsNameTheFlagAndExitNonZero) {
   };
   int index = 0;
   for (const Case& c : cases) {
-    ServerProcess server(ServerArgs(c.tls), LogPath("bad-tls-" + std::to_string(index++)));
+    ServerProcess server(DENSIK_SERVER_BINARY, LogPath("bad-tls-" + std::to_string(index++)),
+                         SIGTERM);
+    server.SpawnWithArgs(ServerArgs(c.tls));
     EXPECT_EQ(server.WaitExit(), 1) << server.Log();
     EXPECT_NE(server.Log().find(c.message), std::string::npos) << server.Log();
     EXPECT_EQ(server.Log().find("listening on"), std::string::npos) << server.Log();
