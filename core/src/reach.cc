@@ -70,6 +70,41 @@ struct Bitmap {
 int FirstCell(double lo) { return static_cast<int>(std::ceil(lo - 0.5 - kSlack)); }
 int LastCell(double hi) { return static_cast<int>(std::floor(hi + 0.5 + kSlack)); }
 
+// Every configuration of the modules first..P-1, by depth-first enumeration in lexicographic
+// order of the states (module `first` most significant): visit(end) gets the section's end
+// pose, seen from module first's proximal frame. The k-th visit is the configuration whose
+// code (the mixed-radix number of its states) is k. The empty section (first == P) has one
+// configuration: the identity.
+template <typename Visit>
+void ForEachConfiguration(const Manipulator& manipulator, int first, Visit&& visit) {
+  const int p = manipulator.num_modules();
+  if (first == p) {
+    visit(Pose2());
+    return;
+  }
+  const int m = p - first;
+  std::vector<Pose2> frames(static_cast<size_t>(m + 1));  // frames[0]: the identity
+  std::vector<int> state(static_cast<size_t>(m), 0);
+  int depth = 0;  // module first + depth is being chosen
+  while (depth >= 0) {
+    const size_t d = static_cast<size_t>(depth);
+    const Module& module = manipulator.module(first + depth);
+    if (state[d] >= static_cast<int>(module.states.size())) {
+      state[d] = 0;
+      --depth;
+      if (depth >= 0) ++state[static_cast<size_t>(depth)];
+      continue;
+    }
+    frames[d + 1] = frames[d] * module.states[static_cast<size_t>(state[d])].transform;
+    if (depth == m - 1) {
+      visit(static_cast<const Pose2&>(frames[d + 1]));
+      ++state[d];
+    } else {
+      ++depth;
+    }
+  }
+}
+
 class Builder {
  public:
   Builder(const Manipulator& manipulator, const ReachTableOptions& options, int bins,
@@ -98,36 +133,9 @@ class Builder {
     }
   }
 
-  // Every configuration of the modules first..P-1, by depth-first enumeration.
+  // Marks the end pose of every configuration of the modules first..P-1.
   void Enumerate(int first, Bitmap& map) const {
-    const int p = manipulator_.num_modules();
-    std::vector<Pose2> frames(static_cast<size_t>(p - first + 1));
-    std::vector<int> state(static_cast<size_t>(p - first + 1), 0);
-    if (first == p) {
-      Mark(map, Pose2());
-      return;
-    }
-    int depth = 0;  // module first + depth is being chosen
-    frames[0] = Pose2();
-    state[0] = 0;
-    while (depth >= 0) {
-      const Module& module = manipulator_.module(first + depth);
-      const size_t d = static_cast<size_t>(depth);
-      if (state[d] >= static_cast<int>(module.states.size())) {
-        --depth;
-        if (depth >= 0) ++state[static_cast<size_t>(depth)];
-        continue;
-      }
-      const Pose2 next = frames[d] * module.states[static_cast<size_t>(state[d])].transform;
-      if (first + depth == p - 1) {
-        Mark(map, next);
-        ++state[d];
-      } else {
-        frames[d + 1] = next;
-        state[d + 1] = 0;
-        ++depth;
-      }
-    }
+    ForEachConfiguration(manipulator_, first, [this, &map](const Pose2& end) { Mark(map, end); });
   }
 
   // The section first..P-1 from the section first+1..P-1 (`next`): a cell is marked when the
@@ -334,32 +342,13 @@ void ReachTable::BuildIndex(const Manipulator& manipulator) {
   const size_t side = static_cast<size_t>(2 * index.half + 1);
   const size_t buckets = side * side * static_cast<size_t>(index.theta_buckets);
 
-  // Every configuration's end pose, by depth-first enumeration (the code is the mixed-radix
-  // number of its states, the first indexed module most significant).
+  // Every configuration's end pose, ends[k] that of code k (the mixed-radix number of its
+  // states, the first indexed module most significant).
   const size_t n = static_cast<size_t>(configurations);
   std::vector<Pose2> ends;
   ends.reserve(n);
-  const int m = p - index.first;
-  std::vector<Pose2> frames(static_cast<size_t>(m + 1));
-  std::vector<int> state(static_cast<size_t>(m), 0);
-  int depth = 0;
-  while (depth >= 0) {
-    const size_t d = static_cast<size_t>(depth);
-    const Module& module = manipulator.module(index.first + depth);
-    if (state[d] >= static_cast<int>(module.states.size())) {
-      state[d] = 0;
-      --depth;
-      if (depth >= 0) ++state[static_cast<size_t>(depth)];
-      continue;
-    }
-    frames[d + 1] = frames[d] * module.states[static_cast<size_t>(state[d])].transform;
-    if (depth == m - 1) {
-      ends.push_back(frames[d + 1]);
-      ++state[d];
-    } else {
-      ++depth;
-    }
-  }
+  ForEachConfiguration(manipulator, index.first,
+                       [&ends](const Pose2& end) { ends.push_back(end); });
   auto bucket_of = [&index, side](const Pose2& pose) {
     const int bx = std::clamp(static_cast<int>(std::floor(pose.x() * index.inverse_bucket + 0.5)),
                               -index.half, index.half);
