@@ -30,9 +30,12 @@ foreach(proto IN LISTS DENSIK_PROTOS)
   list(APPEND DENSIK_PROTO_SOURCES ${outputs})
 endforeach()
 
-add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES})
+# densik/v1/wire_enums.h(.cc): the core enums to and from their wire values, shared by the
+# server, the client library and the tools (hence densik::core, for the enums' header).
+add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES} densik/v1/wire_enums.cc)
 add_library(densik::proto ALIAS densik_proto)
 # SYSTEM: the generated headers are not ours to keep warning-free under -Wpedantic.
 target_include_directories(densik_proto SYSTEM PUBLIC ${DENSIK_PROTO_OUT})
-target_link_libraries(densik_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_include_directories(densik_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(densik_proto PUBLIC densik::core protobuf::libprotobuf gRPC::grpc++)
 set_target_properties(densik_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -6,6 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+
+#include "densik/v1/wire_enums.h"
 
 namespace densik::server {
 
@@ -103,23 +106,11 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
 grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimits& limits,
                              SearchOptions* out, bool* outside_occupied) {
   SolveOptions solve;
-  switch (options.avoidance()) {
-    case v1::AVOIDANCE_UNSPECIFIED:
-    case v1::AVOIDANCE_ABC:
-      solve.avoidance = Avoidance::kABC;
-      break;
-    case v1::AVOIDANCE_NONE:
-      solve.avoidance = Avoidance::kNone;
-      break;
-    case v1::AVOIDANCE_A:
-      solve.avoidance = Avoidance::kA;
-      break;
-    case v1::AVOIDANCE_AB:
-      solve.avoidance = Avoidance::kAB;
-      break;
-    default:
-      return Invalid("options.avoidance", fmt::format("unknown value {}", options.avoidance()));
+  const std::optional<Avoidance> avoidance = wire::FromWire(options.avoidance());
+  if (!avoidance) {
+    return Invalid("options.avoidance", fmt::format("unknown value {}", options.avoidance()));
   }
+  solve.avoidance = *avoidance;
   if (options.has_tolerance()) {
     const double tolerance = options.tolerance();
     if (!std::isfinite(tolerance) || tolerance < 0.0) {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "densik/map_digest.h"
+#include "densik/v1/wire_enums.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 
 namespace densik {
@@ -75,22 +76,8 @@ grpc::Status CallUntilDeadline(const RetryPolicy& policy, Deadline deadline, Cal
   }
 }
 
-v1::Avoidance ToProtoAvoidance(Avoidance avoidance) {
-  switch (avoidance) {
-    case Avoidance::kNone:
-      return v1::AVOIDANCE_NONE;
-    case Avoidance::kA:
-      return v1::AVOIDANCE_A;
-    case Avoidance::kAB:
-      return v1::AVOIDANCE_AB;
-    case Avoidance::kABC:
-      return v1::AVOIDANCE_ABC;
-  }
-  return v1::AVOIDANCE_UNSPECIFIED;
-}
-
 void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
-  out->set_avoidance(ToProtoAvoidance(settings.avoidance));
+  out->set_avoidance(wire::ToWire(settings.avoidance));
   out->set_tolerance(settings.tolerance);
   out->set_outside_occupied(settings.outside_occupied);
   out->set_preset(settings.preset);

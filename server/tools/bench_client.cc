@@ -24,6 +24,7 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "densik/v1/wire_enums.h"
 #include "tls_flags.h"
 
 namespace {
@@ -36,16 +37,15 @@ constexpr const char* kToleranceNames[] = {"0.1", "0.2", "0.3", "0.5"};
 
 struct Variant {
   std::string name;
-  v1::Avoidance wire;
-  densik::Avoidance core;
-  bool uses_obstacles;  // NONE is the paper's obstacle-free row, as in densik-sim
+  densik::Avoidance core;  // sent as densik::wire::ToWire(core)
+  bool uses_obstacles;     // NONE is the paper's obstacle-free row, as in densik-sim
 };
 
 const Variant kVariants[] = {
-    {"NONE", v1::AVOIDANCE_NONE, densik::Avoidance::kNone, false},
-    {"A", v1::AVOIDANCE_A, densik::Avoidance::kA, true},
-    {"AB", v1::AVOIDANCE_AB, densik::Avoidance::kAB, true},
-    {"ABC", v1::AVOIDANCE_ABC, densik::Avoidance::kABC, true},
+    {"NONE", densik::Avoidance::kNone, false},
+    {"A", densik::Avoidance::kA, true},
+    {"AB", densik::Avoidance::kAB, true},
+    {"ABC", densik::Avoidance::kABC, true},
 };
 
 double Percentile(std::vector<double> v, double q) {
@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
         request.mutable_target()->set_x(target.x());
         request.mutable_target()->set_y(target.y());
         request.mutable_target()->set_theta(target.theta());
-        request.mutable_options()->set_avoidance(variant.wire);
+        request.mutable_options()->set_avoidance(densik::wire::ToWire(variant.core));
         // The paper's pass, whatever the server's default preset: the in-process comparison
         // (--verify) runs the core Solver.
         request.mutable_options()->set_preset(densik::v1::SEARCH_PRESET_FAST);
