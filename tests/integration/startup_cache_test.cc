@@ -17,7 +17,7 @@ using grpc::health::v1::HealthCheckResponse;
 
 // ASan and TSan slow the density build down several times (19 s measured under ASan + UBSan on
 // a loaded 2-core machine against a few seconds in Release); the bound scales with them.
-constexpr double kSanitizerSlowdown = densik::testing::SanitizerSlowdown(6.0);
+constexpr double kSanitizerSlowdown = densik::sanitizer::Slowdown(6.0);
 
 TEST(StartupTest, HealthFlipsToServingOnceDensitiesAreResident) {
   server::ServerConfig config = TestConfig();

@@ -32,7 +32,7 @@
 #include "densik/map_io.h"
 
 // How long a SIGTERM may additionally wait for a replica's reachability-table build.
-constexpr double kTableBuildAllowanceS = densik::testing::kUnderSanitizer ? 10.0 : 2.0;
+constexpr double kTableBuildAllowanceS = densik::sanitizer::kActive ? 10.0 : 2.0;
 
 namespace {
 
