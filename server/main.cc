@@ -12,9 +12,11 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <stop_token>
 #include <string>
 #include <thread>
 
+#include "densik/reach.h"
 #include "engine.h"
 #include "server.h"
 
@@ -173,14 +175,17 @@ int main(int argc, char** argv) {
         config.reflection ? "on" : "off", MiB(ResidentBytes()));
 
     // The search modes' reachability tables: built while serving (searches prune by
-    // distance alone until then), so that they never delay start-up or a signal.
-    std::thread reach_builder([&server] {
+    // distance alone until then), so that they never delay start-up or a signal (a signal
+    // cancels a build still running).
+    std::jthread reach_builder([&server](std::stop_token stop) {
       try {
-        const double reach_s = server.BuildReachTables();
+        const double reach_s = server.BuildReachTables(stop);
         spdlog::info(
             "densik-server: search tables ready after {:.3f} s more; resident memory "
             "{:.1f} MiB",
             reach_s, MiB(ResidentBytes()));
+      } catch (const densik::ReachTableCancelled&) {
+        spdlog::info("densik-server: search tables not built: shutting down");
       } catch (const std::exception& e) {
         spdlog::error("densik-server: search tables not built ({}); searches prune by distance",
                       e.what());
@@ -191,6 +196,7 @@ int main(int argc, char** argv) {
     sigwait(&signals, &signal_number);
     spdlog::info("{} received: draining for up to {} s", strsignal(signal_number), drain_seconds);
     const auto drain_start = std::chrono::steady_clock::now();
+    reach_builder.request_stop();  // the build gives the drain its CPU back at once
     server.Shutdown(std::chrono::milliseconds(static_cast<int64_t>(drain_seconds * 1000)));
     reach_builder.join();
     spdlog::info(

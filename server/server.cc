@@ -199,13 +199,13 @@ void Server::LoadDensities() {
   }
 }
 
-double Server::BuildReachTables() {
+double Server::BuildReachTables(std::stop_token stop) {
   const auto start = std::chrono::steady_clock::now();
   const Catalog* catalog = engine_->catalog();
   if (catalog == nullptr) throw std::logic_error("server: BuildReachTables before LoadDensities");
   for (const auto& m : catalog->manipulators()) {
     const auto one = std::chrono::steady_clock::now();
-    ReachTable table = ReachTable::Build(m->manipulator);
+    ReachTable table = ReachTable::Build(m->manipulator, {}, stop);
     const size_t bytes = table.memory_bytes();
     m->AttachReachTable(std::move(table));
     spdlog::info("reachability table for {} ready: {:.1f} MiB in {:.3f} s", m->manipulator.name(),

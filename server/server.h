@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstddef>
 #include <memory>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -76,8 +77,9 @@ class Server {
   void LoadDensities();
   /// Builds each manipulator's reachability table and attaches it (searches run without one,
   /// slower, until then). Call after LoadDensities; the server keeps serving meanwhile.
-  /// Returns the seconds it took.
-  double BuildReachTables();
+  /// Returns the seconds it took. A stop requested on `stop` (at shutdown) cancels the build
+  /// within milliseconds: @throws ReachTableCancelled, with the tables built so far attached.
+  double BuildReachTables(std::stop_token stop = {});
 
   /// The bound gRPC port (after Start).
   int port() const { return port_; }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 namespace densik {
 
@@ -66,6 +67,10 @@ struct Bitmap {
   }
 };
 
+void ThrowIfStopped(const std::stop_token& stop) {
+  if (stop.stop_requested()) throw ReachTableCancelled();
+}
+
 // The cells (along one axis) whose closed extent meets [lo, hi], in cell units.
 int FirstCell(double lo) { return static_cast<int>(std::ceil(lo - 0.5 - kSlack)); }
 int LastCell(double hi) { return static_cast<int>(std::floor(hi + 0.5 + kSlack)); }
@@ -74,9 +79,10 @@ int LastCell(double hi) { return static_cast<int>(std::floor(hi + 0.5 + kSlack))
 // order of the states (module `first` most significant): visit(end) gets the section's end
 // pose, seen from module first's proximal frame. The k-th visit is the configuration whose
 // code (the mixed-radix number of its states) is k. The empty section (first == P) has one
-// configuration: the identity.
+// configuration: the identity. Checks `stop` every 2^14 configurations.
 template <typename Visit>
-void ForEachConfiguration(const Manipulator& manipulator, int first, Visit&& visit) {
+void ForEachConfiguration(const Manipulator& manipulator, int first, const std::stop_token& stop,
+                          Visit&& visit) {
   const int p = manipulator.num_modules();
   if (first == p) {
     visit(Pose2());
@@ -85,6 +91,7 @@ void ForEachConfiguration(const Manipulator& manipulator, int first, Visit&& vis
   const int m = p - first;
   std::vector<Pose2> frames(static_cast<size_t>(m + 1));  // frames[0]: the identity
   std::vector<int> state(static_cast<size_t>(m), 0);
+  uint32_t visits = 0;
   int depth = 0;  // module first + depth is being chosen
   while (depth >= 0) {
     const size_t d = static_cast<size_t>(depth);
@@ -98,6 +105,7 @@ void ForEachConfiguration(const Manipulator& manipulator, int first, Visit&& vis
     frames[d + 1] = frames[d] * module.states[static_cast<size_t>(state[d])].transform;
     if (depth == m - 1) {
       visit(static_cast<const Pose2&>(frames[d + 1]));
+      if ((++visits & 0x3FFF) == 0) ThrowIfStopped(stop);
       ++state[d];
     } else {
       ++depth;
@@ -108,13 +116,14 @@ void ForEachConfiguration(const Manipulator& manipulator, int first, Visit&& vis
 class Builder {
  public:
   Builder(const Manipulator& manipulator, const ReachTableOptions& options, int bins,
-          bool whole_shifts)
+          bool whole_shifts, std::stop_token stop)
       : manipulator_(manipulator),
         cell_(options.cell_size),
         inverse_cell_(1.0 / options.cell_size),
         bins_(bins),
         bin_width_(2.0 * std::numbers::pi / bins),
-        whole_shifts_(whole_shifts) {}
+        whole_shifts_(whole_shifts),
+        stop_(std::move(stop)) {}
 
   int HalfFor(double reach) const { return static_cast<int>(std::ceil(reach * inverse_cell_)) + 1; }
 
@@ -135,7 +144,8 @@ class Builder {
 
   // Marks the end pose of every configuration of the modules first..P-1.
   void Enumerate(int first, Bitmap& map) const {
-    ForEachConfiguration(manipulator_, first, [this, &map](const Pose2& end) { Mark(map, end); });
+    ForEachConfiguration(manipulator_, first, stop_,
+                         [this, &map](const Pose2& end) { Mark(map, end); });
   }
 
   // The section first..P-1 from the section first+1..P-1 (`next`): a cell is marked when the
@@ -157,6 +167,7 @@ class Builder {
                         s, 0.5 * (std::abs(c) + std::abs(s)), shift, !whole_shifts_});
     }
     for (int iy = -map.half; iy <= map.half; ++iy) {
+      ThrowIfStopped(stop_);
       for (int ix = -map.half; ix <= map.half; ++ix) {
         uint64_t word = 0;
         for (const StateShift& st : shifts) {
@@ -215,6 +226,7 @@ class Builder {
     int radius = 0;
     const int side = exact.side();
     for (const Offset& o : offsets) {
+      ThrowIfStopped(stop_);
       if (o.radius >= bins_) {
         if (radius < bins_) {
           for (uint64_t& w : dilated) w = w != 0 ? all : 0;
@@ -246,11 +258,13 @@ class Builder {
   int bins_;
   double bin_width_;
   bool whole_shifts_;
+  std::stop_token stop_;
 };
 
 }  // namespace
 
-ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOptions& options) {
+ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOptions& options,
+                             std::stop_token stop) {
   if (!(options.cell_size > 0.0) || !std::isfinite(options.cell_size)) {
     throw std::invalid_argument("reach table: cell_size must be positive and finite");
   }
@@ -296,9 +310,11 @@ ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOpt
     table.first_enumerated_ = i;
   }
 
-  const Builder builder(manipulator, options, table.bins_, whole_shifts);
+  ThrowIfStopped(stop);
+  const Builder builder(manipulator, options, table.bins_, whole_shifts, stop);
   Bitmap next(0);
   for (int i = p; i >= 0; --i) {
+    ThrowIfStopped(stop);
     Bitmap exact(builder.HalfFor(suffix_reach[static_cast<size_t>(i)]));
     if (i >= table.first_enumerated_) {
       builder.Enumerate(i, exact);
@@ -311,11 +327,12 @@ ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOpt
     level.words = std::move(dilated.words);
     next = std::move(exact);
   }
-  table.BuildIndex(manipulator);
+  table.BuildIndex(manipulator, stop);
+  ThrowIfStopped(stop);
   return table;
 }
 
-void ReachTable::BuildIndex(const Manipulator& manipulator) {
+void ReachTable::BuildIndex(const Manipulator& manipulator, const std::stop_token& stop) {
   const int p = manipulator.num_modules();
   SuffixIndex& index = index_;
   index = SuffixIndex{};
@@ -347,7 +364,7 @@ void ReachTable::BuildIndex(const Manipulator& manipulator) {
   const size_t n = static_cast<size_t>(configurations);
   std::vector<Pose2> ends;
   ends.reserve(n);
-  ForEachConfiguration(manipulator, index.first,
+  ForEachConfiguration(manipulator, index.first, stop,
                        [&ends](const Pose2& end) { ends.push_back(end); });
   auto bucket_of = [&index, side](const Pose2& pose) {
     const int bx = std::clamp(static_cast<int>(std::floor(pose.x() * index.inverse_bucket + 0.5)),

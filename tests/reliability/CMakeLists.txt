@@ -8,6 +8,7 @@ add_executable(densik_reliability_tests
   limits_test.cc
   kill9_test.cc
   client_retry_test.cc
+  sigterm_test.cc
 )
 target_link_libraries(densik_reliability_tests PRIVATE
   densik::service densik::client densik::proto densik::core GTest::gtest GTest::gtest_main)
@@ -29,6 +30,11 @@ endforeach()
 add_test(NAME reliability.Kill9Test COMMAND densik_reliability_tests --gtest_filter=Kill9Test.*)
 set_tests_properties(reliability.Kill9Test PROPERTIES
   TIMEOUT 180 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
+
+# SIGTERM of the server binary right after SERVING (its table build is cancelled).
+add_test(NAME reliability.SigtermTest COMMAND densik_reliability_tests --gtest_filter=SigtermTest.*)
+set_tests_properties(reliability.SigtermTest PROPERTIES
+  TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
 
 # The soak in its short form: scripts/soak.sh 30 (RSS growth under 1% after warm-up, no error).
 # The allocator settles over the first ~15 s (+1-2% in the 300 s runs), so the short form warms

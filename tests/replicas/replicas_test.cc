@@ -31,8 +31,10 @@
 #include "densik/client.h"
 #include "densik/map_io.h"
 
-// How long a SIGTERM may additionally wait for a replica's reachability-table build.
-constexpr double kTableBuildAllowanceS = densik::sanitizer::kActive ? 10.0 : 2.0;
+// How long a SIGTERM may take beyond --drain-seconds 5: gRPC's shutdown and the process's
+// exit, several times slower under sanitizers. (A reachability-table build still running is
+// cancelled, not waited for.)
+constexpr double kExitAllowanceS = densik::sanitizer::kActive ? 3.0 : 1.0;
 
 namespace {
 
@@ -269,9 +271,9 @@ void ReplicaTest::KillMidLoad(bool then_sigterm) {
         << "SIGTERM: wait status " << terminated << "\n"
         << replicas_[1]->Log();
     EXPECT_NE(replicas_[1]->Log().find("stopped after draining"), std::string::npos);
-    // --drain-seconds 5 bounds the drain; a SIGTERM while the replica still builds its
-    // reachability table also waits for that build (about 1 s, several under sanitizers).
-    EXPECT_LT(drain_s, 6.0 + kTableBuildAllowanceS);
+    // --drain-seconds 5 bounds the drain; a reachability-table build the replica may still be
+    // running is cancelled by the SIGTERM.
+    EXPECT_LT(drain_s, 5.0 + kExitAllowanceS);
   }
 
   wait_for_progress(load.ok() + 1000, 5s);

@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <stop_token>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "../common/sanitizers.h"
 #include "densik/collision.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
@@ -217,6 +219,43 @@ TEST(ReachTableTest, RejectsInvalidOptions) {
   bad = {};
   bad.max_enumerated_configurations = 0;
   EXPECT_THROW(ReachTable::Build(m, bad), std::invalid_argument);
+}
+
+TEST(ReachTableTest, CancelledBuildThrowsPromptlyWithoutATable) {
+  const Manipulator m = MakePaperManipulator();
+  // A stop requested before the build: no work at all.
+  std::stop_source before;
+  before.request_stop();
+  EXPECT_THROW(ReachTable::Build(m, {}, before.get_token()), ReachTableCancelled);
+
+  // A stop requested from another thread while the build runs (about 1 s in Release): the
+  // build returns within a small share of that.
+  using Clock = std::chrono::steady_clock;
+  std::stop_source during;
+  Clock::time_point requested;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    requested = Clock::now();
+    during.request_stop();
+  });
+  bool cancelled = false;
+  try {
+    ReachTable::Build(m, {}, during.get_token());
+  } catch (const ReachTableCancelled&) {
+    cancelled = true;
+  }
+  const Clock::time_point returned = Clock::now();
+  stopper.join();
+  EXPECT_TRUE(cancelled);
+  EXPECT_LT(std::chrono::duration<double>(returned - requested).count(),
+            0.2 * densik::sanitizer::Slowdown(10.0));
+
+  // A token that is never stopped builds the same table as none.
+  std::stop_source unused;
+  const ReachTable with = ReachTable::Build(MakePaperManipulator(6), {}, unused.get_token());
+  const ReachTable without = ReachTable::Build(MakePaperManipulator(6));
+  EXPECT_EQ(with.memory_bytes(), without.memory_bytes());
+  for (int i = 0; i <= 6; ++i) EXPECT_EQ(with.MarkedFraction(i), without.MarkedFraction(i)) << i;
 }
 
 // A field of circles around the 7-module arm's workspace.

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
+#include <stop_token>
 #include <vector>
 
 #include "densik/manipulator.h"
@@ -33,6 +35,12 @@ struct ReachTableOptions {
   int64_t max_indexed_configurations = 400'000;
 };
 
+/// Thrown by ReachTable::Build when a stop was requested on its stop token: no table.
+class ReachTableCancelled : public std::runtime_error {
+ public:
+  ReachTableCancelled() : std::runtime_error("reach table: build cancelled") {}
+};
+
 /// For every section start i (the modules i..P-1) a 3-D bitmap over (x, y, theta) of the
 /// poses, seen from module i's proximal frame, that some configuration of the section reaches
 /// within the tolerance. It is conservative: a pose it calls unreachable is unreachable (the
@@ -40,8 +48,13 @@ struct ReachTableOptions {
 /// manipulator; const and thread-safe to query.
 class ReachTable {
  public:
+  /// A stop requested on `stop` (from any thread) cancels the build: it is checked between
+  /// sections and every few thousand configurations or cells within one, so that the build
+  /// returns within milliseconds.
   /// @throws std::invalid_argument on invalid options.
-  static ReachTable Build(const Manipulator& manipulator, const ReachTableOptions& options = {});
+  /// @throws ReachTableCancelled when a stop was requested.
+  static ReachTable Build(const Manipulator& manipulator, const ReachTableOptions& options = {},
+                          std::stop_token stop = {});
 
   /// Whether the modules first..P-1 may end within tolerance() of `relative`, the target seen
   /// from module `first`'s proximal frame. false means that no configuration does. first ==
@@ -112,7 +125,7 @@ class ReachTable {
     std::vector<float> x, y, theta;
     std::vector<uint32_t> code;
   };
-  void BuildIndex(const Manipulator& manipulator);
+  void BuildIndex(const Manipulator& manipulator, const std::stop_token& stop);
 
   ReachTableOptions options_;
   SuffixIndex index_;
