@@ -40,8 +40,11 @@ class MutualTlsToolsTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const Pki& pki = Pki::Get();
-    server_ =
-        std::make_unique<ServerProcess>(DENSIK_SERVER_BINARY, LogPath("mtls-server"), SIGTERM);
+    // A log per test case: ctest runs the cases in parallel, and a shared log would let one
+    // read the SERVING port of another's server (whose certificates it does not trust).
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    server_ = std::make_unique<ServerProcess>(DENSIK_SERVER_BINARY, LogPath("mtls-server-" + name),
+                                              SIGTERM);
     server_->SpawnWithArgs(ServerArgs(
         {"--tls-cert", pki.server_cert, "--tls-key", pki.server_key, "--tls-client-ca", pki.ca}));
     ASSERT_TRUE(server_->WaitServing()) << server_->Log();
