@@ -31,8 +31,9 @@ TEST(SigtermTest, RightAfterServingCancelsTheTableBuildAndExitsAtOnce) {
   // The build had no time to finish: it was cancelled, and nothing waited for it.
   EXPECT_NE(log.find("search tables not built: shutting down"), std::string::npos) << log;
   EXPECT_EQ(log.find("search tables ready"), std::string::npos) << log;
-  // No call in flight: the drain is gRPC's short grace (0.2 s) and the process's exit.
-  EXPECT_LT(exit_s, densik::sanitizer::Slowdown(3.0) * 1.5) << log;
+  // No call in flight: what remains is the server's own shutdown (gRPC's grace, the metrics
+  // endpoint; 1.8 s measured in Release on a loaded 2-core machine), not the table build.
+  EXPECT_LT(exit_s, densik::sanitizer::Slowdown(3.0) * 4.0) << log;
   std::printf("SIGTERM right after SERVING: exited in %.3f s\n", exit_s);
 }
 
