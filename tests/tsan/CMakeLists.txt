@@ -1,0 +1,40 @@
+# ThreadSanitizer builds only (DENSIK_SANITIZE=thread, scripts/test.sh stage 3).
+#
+# densik_tsan_grpc: grpc_annotations.cc, which makes the synchronization of the uninstrumented
+# gRPC and Abseil libraries visible to TSan. The top-level CMakeLists.txt links it into every
+# executable that links the gRPC-based densik libraries (densik_tsan_annotate below).
+find_package(gRPC CONFIG REQUIRED)
+
+add_library(densik_tsan_grpc OBJECT grpc_annotations.cc)
+target_link_libraries(densik_tsan_grpc PUBLIC gRPC::grpc++)
+
+function(densik_tsan_annotate target)
+  target_link_libraries(${target} PRIVATE densik_tsan_grpc)
+  # The annotations replace library functions for the libraries' own calls, which the dynamic
+  # linker resolves to the executable only if the executable exports them.
+  foreach(symbol
+      _ZN4absl*5Mutex*Lock*
+      _ZN4absl*5Mutex*Unlock*
+      _ZN4absl*5Mutex8LockWhen*
+      _ZN4absl*5Mutex5Await*
+      _ZN4absl*7CondVar*Wait*
+      _Z16grpc_cq_begin_op*
+      _Z14grpc_cq_end_op*
+      _ZN4grpc8internal18ServerCallbackCall*
+      grpc_completion_queue_next
+      grpc_completion_queue_pluck)
+    target_link_options(${target} PRIVATE "LINKER:--export-dynamic-symbol=${symbol}")
+  endforeach()
+endfunction()
+
+# The canary (canary.cc): TSan must report the deliberate race and nothing in the locked case.
+# The race case passes on the report at the racing member's access (the first and, with
+# halt_on_error=1, only report); the locked case fails on any report.
+add_executable(densik_tsan_canary canary.cc)
+target_link_libraries(densik_tsan_canary PRIVATE densik::proto)
+add_test(NAME tsan-canary.race COMMAND densik_tsan_canary race)
+set_tests_properties(tsan-canary.race PROPERTIES TIMEOUT 120 LABELS tsan-canary
+  PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race[^#]*#0 [^\n]*RecordCall")
+add_test(NAME tsan-canary.locked COMMAND densik_tsan_canary locked)
+set_tests_properties(tsan-canary.locked PROPERTIES TIMEOUT 120 LABELS tsan-canary
+  FAIL_REGULAR_EXPRESSION "ThreadSanitizer")
