@@ -82,7 +82,8 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   EXPECT_TRUE(Eventually([&] {
     return RequestCount(HttpGetMetrics(server_->metrics_port()), "SolveBatch",
                         "DEADLINE_EXCEEDED") == expired_before + 1;
-  })) << "the server did not answer the batch DEADLINE_EXCEEDED within 2 s of its deadline";
+  })) << "the server did not answer the batch DEADLINE_EXCEEDED within 2 s of its deadline"
+      << (kSanitizerSlowdown > 1 ? " (times the sanitizer slowdown)" : "");
   EXPECT_TRUE(Eventually([] { return server_->inflight_calls() == 0; }))
       << server_->inflight_calls() << " calls still in flight";
   const double solved = SolvesTotal(HttpGetMetrics(server_->metrics_port())) - solves_before;

@@ -60,9 +60,17 @@ inline void ExpectHealthy(int port) {
   EXPECT_EQ(response.states_size(), 17);
 }
 
+// Sanitizers slow the server down several times (TSan most): bounds on how soon it reacts scale
+// by this (scripts/test.sh stages 2 and 3).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr double kSanitizerSlowdown = 5.0;
+#else
+inline constexpr double kSanitizerSlowdown = 1.0;
+#endif
+
 /// Polls `condition` every millisecond until it holds or `seconds` pass; returns it.
 template <typename Condition>
-bool Eventually(Condition condition, double seconds = 2.0) {
+bool Eventually(Condition condition, double seconds = 2.0 * kSanitizerSlowdown) {
   const auto give_up = std::chrono::steady_clock::now() +
                        std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
   while (!condition()) {

@@ -31,10 +31,15 @@
 #include "densik/map_io.h"
 
 // How long a SIGTERM may additionally wait for a replica's reachability-table build.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// (TSan slows the build the most: stage 3 measured a 20.2 s drain against a 16 s bound.)
+#if defined(__SANITIZE_THREAD__)
+constexpr double kTableBuildAllowanceS = 30.0;
+#elif defined(__SANITIZE_ADDRESS__)
 constexpr double kTableBuildAllowanceS = 10.0;
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#if __has_feature(thread_sanitizer)
+constexpr double kTableBuildAllowanceS = 30.0;
+#elif __has_feature(address_sanitizer)
 constexpr double kTableBuildAllowanceS = 10.0;
 #else
 constexpr double kTableBuildAllowanceS = 2.0;
