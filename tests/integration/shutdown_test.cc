@@ -14,6 +14,15 @@ extern char** environ;
 namespace densik::test {
 namespace {
 
+// How long the spawned densik-server may take to exit after the signal: it drains, and it also
+// waits for a reachability-table build still running, several times slower under ASan and TSan
+// (stage 3 saw a SIGTERM take more than 30 s under TSan).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr std::chrono::seconds kExitBound{120};
+#else
+constexpr std::chrono::seconds kExitBound{30};
+#endif
+
 TEST(ShutdownTest, CallsInFlightAreNotLost) {
   auto server = StartServer();
   auto channel = Connect(server->port());
@@ -127,7 +136,7 @@ void RunBinaryAndSignal(int signal_number) {
   EXPECT_TRUE(serving);
   ASSERT_EQ(::kill(pid, signal_number), 0);  // the child we spawned, by its pid
   int wstatus = 0;
-  const auto wait_until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const auto wait_until = std::chrono::steady_clock::now() + kExitBound;
   pid_t waited = 0;
   while ((waited = ::waitpid(pid, &wstatus, WNOHANG)) == 0 &&
          std::chrono::steady_clock::now() < wait_until) {
