@@ -4,10 +4,13 @@
 #   stage 2: the whole test suite (core, server, client, fuzz replays) under AddressSanitizer +
 #            UndefinedBehaviorSanitizer: clang++ with DENSIK_FUZZ=ON, so that the same build
 #            also holds the libFuzzer targets of stage 4; benchmarks off
-#   stage 3: ThreadSanitizer (g++, tests/tsan.supp): the core tests (threaded density build,
-#            concurrent solves); with TSAN_GRPC=1 also the server and client suites, which
-#            still stop at reports inside gRPC's inlined header code (its synchronization is
-#            in the uninstrumented libgrpc; docs/FUZZING.md lists them) and so are opt-in
+#   stage 3: ThreadSanitizer (g++, tests/tsan.supp): first the canary (tests/tsan: a race in a
+#            gRPC handler must be reported, its locked twin must not), then the core tests
+#            (threaded density build, concurrent solves) and the server and client suites
+#            (integration, client, replicas, reliability, security) with
+#            tests/tsan/grpc_annotations.cc, which shows TSan the synchronization inside
+#            Debian's uninstrumented gRPC and Abseil; not the soak or Kill9Test (too slow
+#            under TSan; see below)
 #   stage 4: a short fuzz run of every target (scripts/fuzz.sh, FUZZ_SECONDS per target, 20 s)
 #            in the stage 2 build
 #   stage 5: the container check (docker/test.sh: podman build of docker/Dockerfile, run, load)
@@ -66,22 +69,25 @@ if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
 fi
 
 if [ "${SKIP_TSAN:-0}" != "1" ]; then
-  echo "== stage 3: ThreadSanitizer (g++): core tests (server and client: TSAN_GRPC=${TSAN_GRPC:-0})"
+  echo "== stage 3: ThreadSanitizer (g++): core, server and client tests, after the canary"
   cmake -S . -B "$BUILD_DIR-tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDENSIK_WERROR=ON \
     -DDENSIK_SANITIZE=thread -DDENSIK_BUILD_BENCHMARKS=OFF
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
-  cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_core_tests
-  # The core tests carry no label; the other suites do.
+  # Every test executable but the fuzz replays (stage 2 runs those); the server and client ones
+  # link tests/tsan/grpc_annotations.cc, which makes gRPC's own synchronization visible.
+  cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_tsan_canary densik_core_tests \
+    densik_integration_tests densik_client_unit_tests densik_client_tests densik_replica_tests \
+    densik_reliability_tests densik_security_tests
+  # First the canary: TSan must still report a race in handler code that gRPC does not order,
+  # and nothing in the same program with the race fixed; else nothing below would mean much.
+  ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure --timeout 300 -L tsan-canary
+  # Left out: the soak (its RSS bar measures the allocator, which TSan replaces, and its load
+  # would run for minutes) and Kill9Test (it starts densik-server about a dozen times, each a
+  # density build several times slower under TSan: past its 180 s timeout; its subject is
+  # process death and the cache's atomic writes, and the server code it runs is the one the
+  # other suites run).
   ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure -j "$JOBS" --timeout 900 \
-    -LE 'integration|client|replicas|fuzz|install|reliability|security|server|soak' \
-    -E '_NOT_BUILT$'
-  if [ "${TSAN_GRPC:-0}" = "1" ]; then
-    cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_integration_tests \
-      densik_client_unit_tests densik_client_tests densik_replica_tests densik-server densik-cli \
-      densik-loadtest
-    ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure -j "$JOBS" --timeout 900 \
-      -L 'integration|client|replicas' -LE install
-  fi
+    -LE 'fuzz|install|soak|tsan-canary' -E 'Kill9Test|_NOT_BUILT$'
   stage_done "stage 3 (TSan)"
 fi
 
