@@ -1,12 +1,15 @@
 # ThreadSanitizer builds only (DENSIK_SANITIZE=thread, scripts/test.sh stage 3).
 #
 # densik_tsan_grpc: grpc_annotations.cc, which makes the synchronization of the uninstrumented
-# gRPC and Abseil libraries visible to TSan. The top-level CMakeLists.txt links it into every
+# gRPC and Abseil libraries visible to TSan, and spdlog_registry.cc, which creates spdlog's
+# registry before any thread. The top-level CMakeLists.txt links it into every
 # executable that links the gRPC-based densik libraries (densik_tsan_annotate below).
 find_package(gRPC CONFIG REQUIRED)
 
-add_library(densik_tsan_grpc OBJECT grpc_annotations.cc)
-target_link_libraries(densik_tsan_grpc PUBLIC gRPC::grpc++)
+find_package(spdlog CONFIG REQUIRED)
+
+add_library(densik_tsan_grpc OBJECT grpc_annotations.cc spdlog_registry.cc)
+target_link_libraries(densik_tsan_grpc PUBLIC gRPC::grpc++ spdlog::spdlog)
 
 function(densik_tsan_annotate target)
   target_link_libraries(${target} PRIVATE densik_tsan_grpc)
@@ -21,6 +24,8 @@ function(densik_tsan_annotate target)
       _Z16grpc_cq_begin_op*
       _Z14grpc_cq_end_op*
       _ZN4grpc8internal18ServerCallbackCall*
+      _ZN4grpc6Server23UnrefWithPossibleNotifyEv
+      _ZN4grpc6Server18UnrefAndWaitLockedEv
       grpc_completion_queue_next
       grpc_completion_queue_pluck)
     target_link_options(${target} PRIVATE "LINKER:--export-dynamic-symbol=${symbol}")

@@ -29,6 +29,10 @@
 //   libgrpc++ runs on an executor thread is followed there by an uninstrumented decrement, so
 //   CallOnCancel hands libgrpc++ a relay reactor whose OnCancel runs the real one and then
 //   releases on the counter, as the instrumented decrement would.
+// - grpc::Server's count of outstanding work (each callback call's end unrefs it, in libgrpc++
+//   after the reactor's OnDone; Shutdown/the destructor wait for it in UnrefAndWaitLocked):
+//   UnrefWithPossibleNotify releases on the server, UnrefAndWaitLocked acquires after waiting,
+//   so that an OnDone is ordered before what follows the server's destruction.
 //
 // Every edge added here is one that gRPC really provides (an operation cannot complete before
 // it was started, nor be returned before it completed; a mutex orders its critical sections),
@@ -47,6 +51,7 @@
 #include <absl/time/time.h>
 #include <dlfcn.h>
 #include <grpc/grpc.h>
+#include <grpcpp/server.h>
 #include <grpcpp/support/server_callback.h>
 #include <sanitizer/tsan_interface.h>
 
@@ -94,6 +99,8 @@ std::string EndOpName() {
          AbslName("6StatusEPFvS1_P18grpc_cq_completionES1_S6_b").substr(8);
 }
 
+constexpr const char* kUnrefWithPossibleNotify = "_ZN4grpc6Server23UnrefWithPossibleNotifyEv";
+constexpr const char* kUnrefAndWaitLocked = "_ZN4grpc6Server18UnrefAndWaitLockedEv";
 constexpr const char* kScheduleOnDone = "_ZN4grpc8internal18ServerCallbackCall14ScheduleOnDoneEb";
 constexpr const char* kCallOnCancel =
     "_ZN4grpc8internal18ServerCallbackCall12CallOnCancelEPNS0_13ServerReactorE";
@@ -120,7 +127,9 @@ __attribute__((constructor)) void CheckInterposed() {
                                "grpc_completion_queue_next",
                                "grpc_completion_queue_pluck",
                                kScheduleOnDone,
-                               kCallOnCancel};
+                               kCallOnCancel,
+                               kUnrefWithPossibleNotify,
+                               kUnrefAndWaitLocked};
   for (const std::string& name : names) {
     void* next = dlsym(RTLD_NEXT, name.c_str());
     if (next == nullptr) {
@@ -262,6 +271,22 @@ void ServerCallbackCall::CallOnCancel(ServerReactor* reactor) {
 }
 
 }  // namespace grpc::internal
+
+namespace grpc {
+
+void Server::UnrefWithPossibleNotify() {
+  static const auto real = reinterpret_cast<void (*)(Server*)>(Next(kUnrefWithPossibleNotify));
+  __tsan_release(this);
+  real(this);
+}
+
+void Server::UnrefAndWaitLocked() {
+  static const auto real = reinterpret_cast<void (*)(Server*)>(Next(kUnrefAndWaitLocked));
+  real(this);
+  __tsan_acquire(this);
+}
+
+}  // namespace grpc
 
 bool grpc_cq_begin_op(grpc_completion_queue* cq, void* tag) {
   static const auto real = reinterpret_cast<bool (*)(grpc_completion_queue*, void*)>(
