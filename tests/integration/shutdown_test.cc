@@ -7,12 +7,18 @@
 #include <atomic>
 #include <thread>
 
+#include "../common/sanitizers.h"
 #include "test_support.h"
 
 extern char** environ;
 
 namespace densik::test {
 namespace {
+
+// How long the spawned densik-server may take to exit after the signal: it drains its calls,
+// several times slower under ASan and TSan (stage 3 saw a SIGTERM take more than 30 s under
+// TSan while the server still waited for its reachability-table build, now cancelled).
+constexpr std::chrono::seconds kExitBound{sanitizer::kActive ? 120 : 30};
 
 TEST(ShutdownTest, CallsInFlightAreNotLost) {
   auto server = StartServer();
@@ -127,7 +133,7 @@ void RunBinaryAndSignal(int signal_number) {
   EXPECT_TRUE(serving);
   ASSERT_EQ(::kill(pid, signal_number), 0);  // the child we spawned, by its pid
   int wstatus = 0;
-  const auto wait_until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const auto wait_until = std::chrono::steady_clock::now() + kExitBound;
   pid_t waited = 0;
   while ((waited = ::waitpid(pid, &wstatus, WNOHANG)) == 0 &&
          std::chrono::steady_clock::now() < wait_until) {

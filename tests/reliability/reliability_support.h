@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/sanitizers.h"
 #include "../common/server_process.h"
 #include "../integration/test_support.h"
 #include "engine.h"
@@ -60,9 +61,13 @@ inline void ExpectHealthy(int port) {
   EXPECT_EQ(response.states_size(), 17);
 }
 
+// Sanitizers slow the server down several times (TSan most): bounds on how soon it reacts scale
+// by this (scripts/test.sh stages 2 and 3).
+inline constexpr double kSanitizerSlowdown = sanitizer::Slowdown(5.0);
+
 /// Polls `condition` every millisecond until it holds or `seconds` pass; returns it.
 template <typename Condition>
-bool Eventually(Condition condition, double seconds = 2.0) {
+bool Eventually(Condition condition, double seconds = 2.0 * kSanitizerSlowdown) {
   const auto give_up = std::chrono::steady_clock::now() +
                        std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
   while (!condition()) {

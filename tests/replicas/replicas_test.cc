@@ -32,9 +32,10 @@
 #include "densik/map_io.h"
 
 // How long a SIGTERM may take beyond --drain-seconds 5: gRPC's shutdown and the process's
-// exit, several times slower under sanitizers. (A reachability-table build still running is
-// cancelled, not waited for.)
-constexpr double kExitAllowanceS = densik::sanitizer::kActive ? 3.0 : 1.0;
+// exit, several times slower under sanitizers, TSan the most. (A reachability-table build
+// still running is cancelled, not waited for.)
+constexpr double kExitAllowanceS =
+    densik::sanitizer::kThread ? 15.0 : (densik::sanitizer::kActive ? 5.0 : 1.0);
 
 namespace {
 
