@@ -1,7 +1,8 @@
 // Whether this test binary is built with AddressSanitizer or ThreadSanitizer (kThread: the
 // latter, the slowest). GCC defines __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__, Clang answers
-// __has_feature. Both slow the server down several times, so the tests' time bounds scale with them. (A namespace of its
-// own: a densik::testing would hide gtest's ::testing from the core tests in namespace densik.)
+// __has_feature. Both slow the server down several times, so the tests' time bounds scale
+// with them. (A namespace of its own: a densik::testing would hide gtest's ::testing from the
+// core tests in namespace densik.)
 #pragma once
 
 namespace densik::sanitizer {
