@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "densik/client.h"
+#include "densik/grpc_exit.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
 #include "stats.h"
@@ -570,6 +571,7 @@ densik::Avoidance ParseAvoidance(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const densik::GrpcExitGuard grpc_exit;  // first: it runs after every gRPC object of main
   // As in densik-server: Debian's Abseil keeps absl::Mutex's deadlock detector on, a cost on
   // every lock gRPC takes that would load this machine's cores beside the server under test.
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);

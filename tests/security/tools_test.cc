@@ -91,27 +91,26 @@ TEST_F(MutualTlsToolsTest, CliWithoutTheRightFlagsFails) {
   const auto plaintext = RunCommand(Cli("", solve));
   EXPECT_EQ(plaintext.exit_code, 3) << plaintext.out;
   EXPECT_EQ(plaintext.out.find("outcome"), std::string::npos) << plaintext.out;
-  EXPECT_EQ(RunCommand(Cli(" --tls-ca " + pki.ca, solve)).exit_code, 3);
-  EXPECT_EQ(RunCommand(Cli(" --tls-ca " + pki.ca + " --tls-cert " + pki.rogue_client_cert +
-                               " --tls-key " + pki.rogue_client_key,
-                           solve))
-                .exit_code,
-            3);
+  const auto no_certificate = RunCommand(Cli(" --tls-ca " + pki.ca, solve));
+  EXPECT_EQ(no_certificate.exit_code, 3) << no_certificate.out;
+  const auto rogue = RunCommand(Cli(" --tls-ca " + pki.ca + " --tls-cert " + pki.rogue_client_cert +
+                                        " --tls-key " + pki.rogue_client_key,
+                                    solve));
+  EXPECT_EQ(rogue.exit_code, 3) << rogue.out;
   // Not trusting the server's CA.
-  EXPECT_EQ(RunCommand(Cli(" --tls-ca " + pki.other_ca + " --tls-cert " + pki.client_cert +
-                               " --tls-key " + pki.client_key,
-                           solve))
-                .exit_code,
-            3);
+  const auto untrusted = RunCommand(Cli(" --tls-ca " + pki.other_ca + " --tls-cert " +
+                                            pki.client_cert + " --tls-key " + pki.client_key,
+                                        solve));
+  EXPECT_EQ(untrusted.exit_code, 3) << untrusted.out;
   // A missing file is a local error (1) naming the flag; a certificate without key, usage (2).
   const auto missing = RunCommand(Cli(" --tls-ca " + pki.Path("nope.pem"), solve));
   EXPECT_EQ(missing.exit_code, 1) << missing.out;
   EXPECT_NE(missing.out.find("--tls-ca: cannot read '" + pki.Path("nope.pem") + "'"),
             std::string::npos)
       << missing.out;
-  EXPECT_EQ(
-      RunCommand(Cli(" --tls-ca " + pki.ca + " --tls-cert " + pki.client_cert, solve)).exit_code,
-      2);
+  const auto no_key =
+      RunCommand(Cli(" --tls-ca " + pki.ca + " --tls-cert " + pki.client_cert, solve));
+  EXPECT_EQ(no_key.exit_code, 2) << no_key.out;
 }
 
 TEST_F(MutualTlsToolsTest, HealthProbeLoadtestAndBenchClient) {
