@@ -29,10 +29,12 @@ static_assert(std::endian::native == std::endian::little,
               "the cache format is little-endian; big-endian hosts need byte swaps here");
 
 constexpr char kMagic[8] = {'D', 'E', 'N', 'S', 'I', 'K', 'D', 'C'};
-// Version 1: the header below, then per section density: int32 min_ix, min_iy, size_x,
-// size_y; float64 scale; uint32 bin count, uint32 zero; int32 bins[]; uint64 code count;
-// uint16 codes[] (DensityFunction::codes(), including its trailing zero).
-constexpr uint32_t kFormatVersion = 1;
+// Version 2: the header below, then per section density: int32 min_ix, min_iy, size_x,
+// size_y; float64 scale; uint32 bin count, uint32 flags; int32 bins[]; uint64 code count;
+// uint16 codes[] (DensityFunction::codes(), including its trailing zero). Flags: bit 0 is
+// DensityFunction::mirrored(), the other bits zero. (Version 1 had no flags: a zero there.)
+constexpr uint32_t kFormatVersion = 2;
+constexpr uint32_t kFlagMirrored = 1;
 
 #pragma pack(push, 1)
 struct Header {
@@ -125,7 +127,7 @@ std::string SerializePayload(const SectionDensities& densities) {
     w.Put(static_cast<int32_t>(f.size_y()));
     w.Put(f.scale());
     w.Put(static_cast<uint32_t>(f.occupied_bins().size()));
-    w.Put(uint32_t{0});
+    w.Put(f.mirrored() ? kFlagMirrored : uint32_t{0});
     for (int b : f.occupied_bins()) w.Put(static_cast<int32_t>(b));
     w.Put(static_cast<uint64_t>(f.codes().size()));
     w.PutArray(f.codes());
@@ -135,7 +137,7 @@ std::string SerializePayload(const SectionDensities& densities) {
 
 bool SameFunction(const DensityFunction& a, const DensityFunction& b) {
   return a.min_ix() == b.min_ix() && a.min_iy() == b.min_iy() && a.size_x() == b.size_x() &&
-         a.size_y() == b.size_y() && a.scale() == b.scale() &&
+         a.size_y() == b.size_y() && a.scale() == b.scale() && a.mirrored() == b.mirrored() &&
          a.occupied_bins() == b.occupied_bins() && std::ranges::equal(a.codes(), b.codes());
 }
 
@@ -145,13 +147,14 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
                                               std::string* error) {
   int32_t min_ix, min_iy, size_x, size_y;
   double scale;
-  uint32_t num_bins, zero;
+  uint32_t num_bins, flags;
   if (!reader.Get(&min_ix) || !reader.Get(&min_iy) || !reader.Get(&size_x) ||
-      !reader.Get(&size_y) || !reader.Get(&scale) || !reader.Get(&num_bins) || !reader.Get(&zero)) {
+      !reader.Get(&size_y) || !reader.Get(&scale) || !reader.Get(&num_bins) ||
+      !reader.Get(&flags)) {
     *error = "payload ends inside a function header";
     return std::nullopt;
   }
-  if (zero != 0 || num_bins > static_cast<uint32_t>(spec.orientation_bins)) {
+  if ((flags & ~kFlagMirrored) != 0 || num_bins > static_cast<uint32_t>(spec.orientation_bins)) {
     *error = "bad function header";
     return std::nullopt;
   }
@@ -167,7 +170,8 @@ std::optional<DensityFunction> DecodeFunction(const DensityGridSpec& spec, Reade
   if (!codes.empty()) std::memcpy(codes.data(), code_bytes, codes.size() * sizeof(uint16_t));
   try {
     return DensityFunction::FromCodes(spec, min_ix, min_iy, size_x, size_y,
-                                      std::vector<int>(bins.begin(), bins.end()), scale, codes);
+                                      std::vector<int>(bins.begin(), bins.end()), scale, codes,
+                                      (flags & kFlagMirrored) != 0);
   } catch (const std::invalid_argument& e) {
     *error = std::string("function parts disagree: ") + e.what();
     return std::nullopt;

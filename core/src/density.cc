@@ -246,9 +246,10 @@ DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
   return out;
 }
 
-DensityFunction Compress(const DenseHistogram& h, const DensityGridSpec& spec) {
+DensityFunction Compress(const DenseHistogram& h, const DensityGridSpec& spec,
+                         const DensityBuildOptions& options) {
   return DensityFunction::FromPlanes(spec, -h.half(), -h.half(), h.width(), h.width(),
-                                     h.PlanePointers());
+                                     h.PlanePointers(), options.fold_mirror_symmetry);
 }
 
 }  // namespace
@@ -263,8 +264,8 @@ uint16_t EncodeDensity(double value, double scale) {
 }
 
 DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_ix, int min_iy,
-                                           int size_x, int size_y,
-                                           const std::vector<double>& dense) {
+                                           int size_x, int size_y, const std::vector<double>& dense,
+                                           bool fold_mirror_symmetry) {
   ValidateSpec(spec);
   const size_t plane =
       static_cast<size_t>(std::max(size_x, 0)) * static_cast<size_t>(std::max(size_y, 0));
@@ -274,12 +275,13 @@ DensityFunction DensityFunction::FromDense(const DensityGridSpec& spec, int min_
   }
   std::vector<const double*> planes;
   for (int b = 0; b < spec.orientation_bins; ++b) planes.push_back(dense.data() + b * plane);
-  return FromPlanes(spec, min_ix, min_iy, size_x, size_y, planes);
+  return FromPlanes(spec, min_ix, min_iy, size_x, size_y, planes, fold_mirror_symmetry);
 }
 
 DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy,
                                             int size_x, int size_y,
-                                            const std::vector<const double*>& planes) {
+                                            const std::vector<const double*>& planes,
+                                            bool fold_mirror_symmetry) {
   const int bins = spec.orientation_bins;
   auto value = [&](int b, int ix, int iy) {
     const double* p = planes[static_cast<size_t>(b)];
@@ -317,22 +319,56 @@ DensityFunction DensityFunction::FromPlanes(const DensityGridSpec& spec, int min
   f.min_iy_ = min_iy + lo_y;
   f.size_x_ = hi_x - lo_x + 1;
   f.size_y_ = hi_y - lo_y + 1;
-  const size_t out_plane = static_cast<size_t>(f.size_x_) * static_cast<size_t>(f.size_y_);
   f.scale_ = 0.0;
   for (int b : f.occupied_bins_) {
     for (int iy = 0; iy < size_y; ++iy) {
       for (int ix = 0; ix < size_x; ++ix) f.scale_ = std::max(f.scale_, value(b, ix, iy));
     }
   }
+
+  // Mirror symmetry: a chain whose states come in mirror pairs (x, y, theta) and
+  // (x, -y, -theta), as a revolute module's do, has rho(x, y, theta) = rho(x, -y, -theta).
+  // Then only the cells at y >= 0 are stored, each the mean of the two mirror cells: half the
+  // memory a solve reads at random. Bin b mirrors to bin (bins - b) mod bins (DensityGridSpec).
+  auto mirror_bin = [bins](int b) { return (bins - b) % bins; };
+  // A cell at absolute row y of the given box, the box's own index of row y.
+  auto local_row = [min_iy](int y) { return y - min_iy; };
+  bool mirrored = fold_mirror_symmetry && f.min_iy_ == -(f.min_iy_ + f.size_y_ - 1);
+  for (size_t p = 0; mirrored && p < f.occupied_bins_.size(); ++p) {
+    mirrored = f.plane_of_bin_[static_cast<size_t>(mirror_bin(f.occupied_bins_[p]))] >= 0;
+  }
+  // Rounding in the convolution leaves mirror cells unequal in the last bits only; far below
+  // the 2^-11 precision of a code.
+  const double tolerance = 1e-9 * f.scale_;
+  for (size_t p = 0; mirrored && p < f.occupied_bins_.size(); ++p) {
+    const int b = f.occupied_bins_[p];
+    for (int y = f.min_iy_; mirrored && y <= 0; ++y) {
+      for (int ix = lo_x; ix <= hi_x; ++ix) {
+        if (std::abs(value(b, ix, local_row(y)) - value(mirror_bin(b), ix, local_row(-y))) >
+            tolerance) {
+          mirrored = false;
+          break;
+        }
+      }
+    }
+  }
+  f.mirrored_ = mirrored;
+  f.stored_min_iy_ = mirrored ? 0 : f.min_iy_;
+  f.stored_size_y_ = mirrored ? (f.size_y_ + 1) / 2 : f.size_y_;
+
+  const size_t out_plane = static_cast<size_t>(f.size_x_) * static_cast<size_t>(f.stored_size_y_);
   const size_t num_planes = f.occupied_bins_.size();
   f.codes_.assign(out_plane * num_planes + 1, 0);
   for (size_t p = 0; p < num_planes; ++p) {
     const int b = f.occupied_bins_[p];
-    for (int iy = 0; iy < f.size_y_; ++iy) {
+    for (int row = 0; row < f.stored_size_y_; ++row) {
+      const int y = f.stored_min_iy_ + row;
       for (int ix = 0; ix < f.size_x_; ++ix) {
+        double v = value(b, ix + lo_x, local_row(y));
+        if (mirrored) v = 0.5 * (v + value(mirror_bin(b), ix + lo_x, local_row(-y)));
         const size_t cell =
-            static_cast<size_t>(iy) * static_cast<size_t>(f.size_x_) + static_cast<size_t>(ix);
-        f.codes_[cell * num_planes + p] = EncodeDensity(value(b, ix + lo_x, iy + lo_y), f.scale_);
+            static_cast<size_t>(row) * static_cast<size_t>(f.size_x_) + static_cast<size_t>(ix);
+        f.codes_[cell * num_planes + p] = EncodeDensity(v, f.scale_);
       }
     }
   }
@@ -366,7 +402,8 @@ void DensityFunction::BuildOrientationTables() {
 
 DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy,
                                            int size_x, int size_y, std::vector<int> occupied_bins,
-                                           double scale, std::span<const uint16_t> codes) {
+                                           double scale, std::span<const uint16_t> codes,
+                                           bool mirrored) {
   ValidateSpec(spec);
   DensityFunction f;
   f.spec_ = spec;
@@ -385,9 +422,23 @@ DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_
       throw std::invalid_argument("density codes: bins out of range or not ascending");
     }
   }
+  int stored_rows = size_y;
+  if (mirrored) {
+    // The box is symmetric about y = 0 and so are the bins; the rows y >= 0 are stored.
+    if (int64_t{min_iy} != -(int64_t{min_iy} + size_y - 1)) {
+      throw std::invalid_argument("density codes: a mirrored box must be symmetric about y = 0");
+    }
+    const int bins = spec.orientation_bins;
+    for (int b : occupied_bins) {
+      if (!std::binary_search(occupied_bins.begin(), occupied_bins.end(), (bins - b) % bins)) {
+        throw std::invalid_argument("density codes: the bins of a mirrored function are not");
+      }
+    }
+    stored_rows = (size_y + 1) / 2;
+  }
   // plane * bins + 1 codes, compared without forming the product: a box of 2^30 x 2^30 cells
   // in 16 bins wraps it to 0 and would pass with a single code.
-  const size_t plane = static_cast<size_t>(size_x) * static_cast<size_t>(size_y);
+  const size_t plane = static_cast<size_t>(size_x) * static_cast<size_t>(stored_rows);
   const size_t bins = occupied_bins.size();
   if (codes.empty() || plane > (codes.size() - 1) / bins || plane * bins != codes.size() - 1 ||
       codes.back() != 0) {
@@ -397,6 +448,9 @@ DensityFunction DensityFunction::FromCodes(const DensityGridSpec& spec, int min_
   f.min_iy_ = min_iy;
   f.size_x_ = size_x;
   f.size_y_ = size_y;
+  f.mirrored_ = mirrored;
+  f.stored_min_iy_ = mirrored ? 0 : min_iy;
+  f.stored_size_y_ = stored_rows;
   f.occupied_bins_ = std::move(occupied_bins);
   f.scale_ = scale;
   f.codes_.assign(codes.begin(), codes.end());
@@ -416,13 +470,16 @@ inline int NearestCell(double u) {
 
 inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) const {
   // In 64 bits: NearestCell gives INT_MIN far outside, and a box may start anywhere.
+  // A mirrored function reads a pose below the x axis at its mirror image (x, -y, -theta).
+  // Selects, not a branch: the sign of y is random from one lookup to the next.
+  const double sign = mirrored_ && pose.y() < 0.0 ? -1.0 : 1.0;
   const int64_t ix = int64_t{NearestCell(pose.x() * inv_cell_size_)} - min_ix_;
-  const int64_t iy = int64_t{NearestCell(pose.y() * inv_cell_size_)} - min_iy_;
-  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) {
+  const int64_t iy = int64_t{NearestCell(sign * pose.y() * inv_cell_size_)} - stored_min_iy_;
+  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= stored_size_y_) {
     const size_t zero = codes_.size() - 1;
     return {zero, zero, 0.0};
   }
-  const double t = (pose.theta() + std::numbers::pi) * inv_bin_width_;
+  const double t = (sign * pose.theta() + std::numbers::pi) * inv_bin_width_;
   const int bin = std::clamp(static_cast<int>(t), 0, spec_.orientation_bins - 1);
   const Bracket& bracket = brackets_[static_cast<size_t>(bin)];
   const size_t cell_start =
@@ -459,10 +516,14 @@ void DensityFunction::Lookup(std::span<const Pose2> poses, std::span<double> out
 }
 
 double DensityFunction::CellMass(int cell_x, int cell_y, int bin) const {
-  const int64_t ix = int64_t{cell_x} - min_ix_;
-  const int64_t iy = int64_t{cell_y} - min_iy_;
-  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= size_y_) return 0.0;
   if (bin < 0 || bin >= spec_.orientation_bins) return 0.0;
+  if (mirrored_ && cell_y < 0) {
+    cell_y = cell_y == std::numeric_limits<int>::min() ? std::numeric_limits<int>::max() : -cell_y;
+    bin = (spec_.orientation_bins - bin) % spec_.orientation_bins;
+  }
+  const int64_t ix = int64_t{cell_x} - min_ix_;
+  const int64_t iy = int64_t{cell_y} - stored_min_iy_;
+  if (ix < 0 || iy < 0 || ix >= size_x_ || iy >= stored_size_y_) return 0.0;
   const int p = plane_of_bin_[static_cast<size_t>(bin)];
   if (p < 0) return 0.0;
   const size_t cell =
@@ -473,6 +534,13 @@ double DensityFunction::CellMass(int cell_x, int cell_y, int bin) const {
 double DensityFunction::TotalMass() const {
   double total = 0.0;
   for (uint16_t c : codes_) total += DecodeDensity(c, scale_);  // the trailing code is 0
+  if (mirrored_) {
+    // Every stored row but y = 0 stands for its mirror row too.
+    const size_t row0 = static_cast<size_t>(size_x_) * occupied_bins_.size();
+    double row0_total = 0.0;
+    for (size_t k = 0; k < row0; ++k) row0_total += DecodeDensity(codes_[k], scale_);
+    total = 2.0 * total - row0_total;
+  }
   return total;
 }
 
@@ -492,7 +560,7 @@ DensityFunction BuildChainDensity(const std::vector<Module>& modules, const Dens
   for (size_t i = modules.size() - 1; i-- > 0;) {
     h = identical ? AppendModule(h, modules[i], spec, options) : PrependModule(modules[i], h, spec);
   }
-  return Compress(h, spec);
+  return Compress(h, spec, options);
 }
 
 SectionDensities SectionDensities::Build(const Manipulator& manipulator,
@@ -505,12 +573,12 @@ SectionDensities SectionDensities::Build(const Manipulator& manipulator,
     // The section after module p - 2 is the last module alone; each earlier section adds
     // one module to it. With identical modules, adding at the tip equals adding at the base.
     DenseHistogram h = SingleModule(manipulator.module(p - 1), spec);
-    after[static_cast<size_t>(p - 2)] = Compress(h, spec);
+    after[static_cast<size_t>(p - 2)] = Compress(h, spec, options);
     for (int i = p - 3; i >= 0; --i) {
       h = manipulator.identical_modules()
               ? AppendModule(h, manipulator.module(i + 1), spec, options)
               : PrependModule(manipulator.module(i + 1), h, spec);
-      after[static_cast<size_t>(i)] = Compress(h, spec);
+      after[static_cast<size_t>(i)] = Compress(h, spec, options);
     }
   }
   return FromParts(spec, ModelFingerprint(manipulator), std::move(after));

@@ -26,7 +26,7 @@ namespace {
 
 namespace server = densik::server;
 
-// The header of cache format version 1 (server/density_cache.cc), little-endian.
+// The header of cache format version 2 (server/density_cache.cc), little-endian.
 #pragma pack(push, 1)
 struct Header {
   char magic[8];
@@ -87,7 +87,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     Header header{};
     std::memcpy(header.magic, "DENSIKDC", 8);
-    header.format_version = 1;
+    header.format_version = 2;
     header.header_bytes = sizeof(Header);
     const server::Digest config = server::DensityConfigDigest(c.arm, c.spec);
     std::memcpy(header.config_digest, config.data(), config.size());

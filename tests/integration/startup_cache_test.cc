@@ -171,7 +171,7 @@ TEST_F(CacheTest, BadFilesAreReportedAndNeverUsed) {
   EXPECT_EQ(status_of(""), server::CacheStatus::kTruncated);
   EXPECT_EQ(status_of(std::string(4096, 'x')), server::CacheStatus::kBadHeader);
   std::string other_version = pristine;
-  other_version[8] = 2;
+  other_version[8] = 1;  // the format before the mirrored flag
   EXPECT_EQ(status_of(other_version), server::CacheStatus::kBadHeader);
   std::string checksum = pristine;
   checksum[200] ^= 1;

@@ -477,10 +477,16 @@ TEST_F(PaperSectionsTest, ShortSectionsEqualTheChainDensities) {
 
 // The paper module's states are symmetric about the x axis, so mirroring y and the
 // orientation (bin b, centred on -pi + b w, maps to the bin centred on pi - b w, i.e. 60 - b)
-// maps every section density to itself.
+// maps every section density to itself. Checked on the full functions the convolution builds,
+// before the build folds them to half (MirroredHalvesEqualTheFullFunctions).
 TEST_F(PaperSectionsTest, SymmetricAboutTheXAxis) {
+  DensityBuildOptions full;
+  full.fold_mirror_symmetry = false;
+  const SectionDensities unfolded =
+      SectionDensities::Build(MakePaperManipulator(17), DensityGridSpec{}, full);
   for (int i : {0, 5, 11, 15}) {
-    const DensityFunction& f = sections().AfterModule(i);
+    const DensityFunction& f = unfolded.AfterModule(i);
+    ASSERT_FALSE(f.mirrored());
     SCOPED_TRACE("section after module " + std::to_string(i));
     EXPECT_EQ(f.min_iy(), -(f.min_iy() + f.size_y() - 1));
     double worst = 0.0;
@@ -503,6 +509,63 @@ TEST_F(PaperSectionsTest, SymmetricAboutTheXAxis) {
     EXPECT_GT(checked, 0);
     std::cout << "section after module " << i << ": worst relative asymmetry " << worst << "\n";
   }
+}
+
+// The build stores each paper-17 section by half: the same values (each code the mean of two
+// mirror cells that differ in the last bits only) in half the memory.
+TEST_F(PaperSectionsTest, MirroredHalvesEqualTheFullFunctions) {
+  DensityBuildOptions full;
+  full.fold_mirror_symmetry = false;
+  const SectionDensities unfolded =
+      SectionDensities::Build(MakePaperManipulator(17), DensityGridSpec{}, full);
+  const double ratio =
+      static_cast<double>(sections().memory_bytes()) / static_cast<double>(unfolded.memory_bytes());
+  std::cout << "paper-17 mirrored / full density memory: " << ratio << "\n";
+  EXPECT_LT(ratio, 0.52);
+  EXPECT_GT(ratio, 0.48);
+  std::mt19937 rng(5);
+  for (int i = 0; i <= 15; ++i) {
+    const DensityFunction& half = sections().AfterModule(i);
+    const DensityFunction& whole = unfolded.AfterModule(i);
+    SCOPED_TRACE("section after module " + std::to_string(i));
+    ASSERT_TRUE(half.mirrored());
+    ASSERT_FALSE(whole.mirrored());
+    EXPECT_EQ(half.min_iy(), whole.min_iy());
+    EXPECT_EQ(half.size_y(), whole.size_y());
+    EXPECT_EQ(half.occupied_bins(), whole.occupied_bins());
+    EXPECT_NEAR(half.TotalMass(), whole.TotalMass(), 2 * kStorage * whole.TotalMass());
+    // Cells on both sides of the x axis, and lookups anywhere (also outside the box): equal
+    // up to one code step (2^-10 relative) where the two mirror cells round apart.
+    for (int bin : whole.occupied_bins()) {
+      for (int iy = whole.min_iy(); iy < whole.min_iy() + whole.size_y(); iy += 3) {
+        for (int ix = whole.min_ix(); ix < whole.min_ix() + whole.size_x(); ix += 3) {
+          const double a = whole.CellMass(ix, iy, bin), b = half.CellMass(ix, iy, bin);
+          ASSERT_NEAR(a, b, 2 * kStorage * std::max(a, b)) << ix << ", " << iy << " bin " << bin;
+        }
+      }
+    }
+    const double reach = 16 - i + 1;
+    std::uniform_real_distribution<double> coordinate(-reach, reach), angle(-kPi, kPi);
+    for (int k = 0; k < 2000; ++k) {
+      const Pose2 pose(coordinate(rng), coordinate(rng), angle(rng));
+      const double a = whole.Lookup(pose), b = half.Lookup(pose);
+      ASSERT_NEAR(a, b, 2 * kStorage * std::max(a, b) + 1e-12 * whole.scale())
+          << pose.x() << ", " << pose.y() << ", " << pose.theta();
+    }
+  }
+}
+
+// A chain whose states are not mirror pairs has no mirror symmetry and is stored whole.
+TEST(ChainDensityTest, AsymmetricModulesAreStoredWhole) {
+  Module lopsided = MakeRevoluteModule(5, 18.0 * kDegree, 1.0);
+  lopsided.states.pop_back();  // -36, -18, 0, 18 degrees
+  const DensityFunction f = BuildChainDensity(std::vector<Module>(4, lopsided));
+  EXPECT_FALSE(f.mirrored());
+  EXPECT_NEAR(f.TotalMass(), 256.0, 256.0 * kStorage);
+  const DensityFunction g =
+      BuildChainDensity(std::vector<Module>(4, MakeRevoluteModule(5, 18.0 * kDegree, 1.0)));
+  EXPECT_TRUE(g.mirrored());
+  EXPECT_NEAR(g.TotalMass(), 625.0, 625.0 * kStorage);
 }
 
 TEST_F(PaperSectionsTest, LookupIsPositiveAtExactlyReachablePoses) {
@@ -615,7 +678,9 @@ TEST(DensityFromCodesTest, RebuildsTheSameFunctionAndRejectsInconsistentParts) {
   const DensityFunction f = BuildChainDensity(std::vector<Module>(4, module));
   const DensityFunction g =
       DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
-                                 f.occupied_bins(), f.scale(), f.codes());
+                                 f.occupied_bins(), f.scale(), f.codes(), f.mirrored());
+  ASSERT_TRUE(f.mirrored());
+  EXPECT_TRUE(g.mirrored());
   EXPECT_TRUE(std::ranges::equal(g.codes(), f.codes()));
   EXPECT_EQ(g.occupied_bins(), f.occupied_bins());
   for (double x = -4.0; x <= 4.0; x += 0.37) {
@@ -627,15 +692,28 @@ TEST(DensityFromCodesTest, RebuildsTheSameFunctionAndRejectsInconsistentParts) {
   }
   std::vector<uint16_t> short_codes(f.codes().begin(), f.codes().end() - 1);
   EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
-                                          f.occupied_bins(), f.scale(), short_codes),
+                                          f.occupied_bins(), f.scale(), short_codes, true),
                std::invalid_argument);
   std::vector<int> unsorted = f.occupied_bins();
   std::swap(unsorted.front(), unsorted.back());
   EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
-                                          unsorted, f.scale(), f.codes()),
+                                          unsorted, f.scale(), f.codes(), true),
                std::invalid_argument);
   EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
-                                          f.occupied_bins(), -1.0, f.codes()),
+                                          f.occupied_bins(), -1.0, f.codes(), true),
+               std::invalid_argument);
+  // Half the codes read as a whole function, or a mirrored one over a lopsided box or comb.
+  EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                          f.occupied_bins(), f.scale(), f.codes(), false),
+               std::invalid_argument);
+  EXPECT_THROW(
+      DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy() + 1, f.size_x(), f.size_y(),
+                                 f.occupied_bins(), f.scale(), f.codes(), true),
+      std::invalid_argument);
+  std::vector<int> lopsided = f.occupied_bins();
+  lopsided.back() += 1;
+  EXPECT_THROW(DensityFunction::FromCodes(f.spec(), f.min_ix(), f.min_iy(), f.size_x(), f.size_y(),
+                                          lopsided, f.scale(), f.codes(), true),
                std::invalid_argument);
 }
 

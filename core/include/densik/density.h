@@ -26,7 +26,9 @@ struct DensityGridSpec {
 /// on -pi + b * 2pi / orientation_bins. Only the orientation bins that hold mass are stored:
 /// a chain of 18-degree joints reaches every third 6-degree bin only (the "orientation comb"),
 /// and a lookup between two such bins interpolates between the nearest bins that hold mass
-/// instead of reading the empty bin. Immutable after construction; lookups are thread-safe.
+/// instead of reading the empty bin. A function symmetric under the mirror image about the x
+/// axis, rho(x, y, theta) = rho(x, -y, -theta) (a chain of revolute modules), stores the cells
+/// at y >= 0 only (mirrored()). Immutable after construction; lookups are thread-safe.
 class DensityFunction {
  public:
   DensityFunction() = default;
@@ -45,16 +47,21 @@ class DensityFunction {
   double TotalMass() const;
 
   const DensityGridSpec& spec() const { return spec_; }
-  /// Stored box: cells min_ix .. min_ix + size_x - 1 (likewise y).
+  /// Box of the support: cells min_ix .. min_ix + size_x - 1 (likewise y). Symmetric about
+  /// y = 0 when mirrored().
   int min_ix() const { return min_ix_; }
   int min_iy() const { return min_iy_; }
   int size_x() const { return size_x_; }
   int size_y() const { return size_y_; }
+  /// Whether only the rows y >= 0 of the box are stored, a row y < 0 read as the mirror image
+  /// of row -y: bin b of it as bin (orientation_bins - b) mod orientation_bins of row -y.
+  bool mirrored() const { return mirrored_; }
   /// Orientation bins that hold mass, ascending.
   const std::vector<int>& occupied_bins() const { return occupied_bins_; }
   /// Bytes of heap memory held.
   size_t memory_bytes() const;
-  /// The stored values cell by cell, cells row-major over the box, each cell holding one value
+  /// The stored values cell by cell, cells row-major over the stored rows (the whole box, or
+  /// its rows y >= 0 when mirrored()), each cell holding one value
   /// per occupied bin in the order of occupied_bins(), as 16-bit codes of value / scale() (see
   /// DecodeDensity). Cell-major: the two bins a lookup interpolates between sit side by side in
   /// memory, so that a lookup costs one cache miss instead of two.
@@ -64,19 +71,24 @@ class DensityFunction {
 
   /// Builds from a full histogram. Internal use and deserialization.
   /// @param dense values indexed [(bin * size_y + iy) * size_x + ix] over the box given.
+  /// @param fold_mirror_symmetry store half when the values are mirror-symmetric (see
+  ///        mirrored()), up to a relative 1e-9 of the largest value.
   static DensityFunction FromDense(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
-                                   int size_y, const std::vector<double>& dense);
-  /// Rebuilds a function from what codes(), scale(), occupied_bins() and the box accessors
-  /// returned (deserialization), without re-encoding.
+                                   int size_y, const std::vector<double>& dense,
+                                   bool fold_mirror_symmetry = true);
+  /// Rebuilds a function from what codes(), scale(), occupied_bins(), mirrored() and the box
+  /// accessors returned (deserialization), without re-encoding.
   /// @throws std::invalid_argument when the parts are inconsistent (sizes, bins out of range
-  ///         or unsorted, a missing trailing zero code, a non-finite or negative scale).
+  ///         or unsorted, a missing trailing zero code, a non-finite or negative scale, a
+  ///         mirrored function whose box or bins are not symmetric).
   static DensityFunction FromCodes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
                                    int size_y, std::vector<int> occupied_bins, double scale,
-                                   std::span<const uint16_t> codes);
+                                   std::span<const uint16_t> codes, bool mirrored = false);
   /// As FromDense, over one pointer per orientation bin to size_x * size_y values (row-major);
   /// nullptr is an empty plane. Internal use.
   static DensityFunction FromPlanes(const DensityGridSpec& spec, int min_ix, int min_iy, int size_x,
-                                    int size_y, const std::vector<const double*>& planes);
+                                    int size_y, const std::vector<const double*>& planes,
+                                    bool fold_mirror_symmetry = true);
 
  private:
   // Fills plane_of_bin_ and brackets_ from occupied_bins_ and the box.
@@ -106,6 +118,10 @@ class DensityFunction {
   int min_iy_ = 0;
   int size_x_ = 0;
   int size_y_ = 0;
+  bool mirrored_ = false;
+  // The rows stored: the box's, or its rows 0 .. max when mirrored.
+  int stored_min_iy_ = 0;
+  int stored_size_y_ = 0;
   std::vector<int> occupied_bins_;
   std::vector<int> plane_of_bin_;  // -1 for an empty bin
   std::vector<Bracket> brackets_;  // per orientation bin
@@ -117,7 +133,7 @@ class DensityFunction {
 
 /// Stored values are 16-bit floating-point codes of value / scale: 6 exponent bits (62 octaves
 /// below the scale; smaller values read as zero) and 10 mantissa bits, a relative precision of
-/// 2^-11. Half the memory of float32 keeps the density functions of paper-17 (18 MiB) within
+/// 2^-11. Half the memory of float32 keeps the density functions of paper-17 (9 MiB) within
 /// the cache levels that a solve's dependent reads go to. Code 0 is exactly zero.
 uint16_t EncodeDensity(double value, double scale);
 /// Inverse of EncodeDensity (up to its rounding).
@@ -129,12 +145,15 @@ inline double DecodeDensity(uint16_t code, double scale) {
 
 /// Version of the density build algorithm and storage. Bumped whenever a change could make
 /// a stored density differ from a fresh build, so that caches keyed on it are rebuilt.
-inline constexpr int kDensityBuildVersion = 2;  // 2: cell-major codes
+inline constexpr int kDensityBuildVersion = 3;  // 2: cell-major codes; 3: mirrored halves
 
 /// Options of the density build.
 struct DensityBuildOptions {
   /// Worker threads for the convolution; 0 means one per hardware thread.
   int threads = 0;
+  /// Store the mirror-symmetric functions of chains of mirror-symmetric modules by half (see
+  /// DensityFunction::mirrored()); off only to compare with the full functions.
+  bool fold_mirror_symmetry = true;
 };
 
 /// The density functions the greedy search needs: for each module i but the last, the density
