@@ -83,12 +83,14 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     std::vector<Pose2> relative;
     std::vector<double> densities;
     std::vector<int> order;
+    std::vector<std::pair<double, int>> by_error;
   };
   thread_local Scratch scratch;
   if (scratch.order.size() < max_states_) {
     scratch.relative.resize(max_states_);
     scratch.densities.resize(max_states_);
     scratch.order.resize(max_states_);
+    scratch.by_error.reserve(max_states_);
   }
 
   // No obstacle factor exceeds this: counts are whole numbers, so a positive strength is at
@@ -166,8 +168,8 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   {
     const Module& module = manipulator_.module(p - 1);
     const int num_states = static_cast<int>(module.states.size());
-    std::vector<std::pair<double, int>> by_error;
-    by_error.reserve(static_cast<size_t>(num_states));
+    std::vector<std::pair<double, int>>& by_error = scratch.by_error;
+    by_error.clear();
     for (int s = 0; s < num_states; ++s) {
       const Pose2 end = frame * module.states[static_cast<size_t>(s)].transform;
       by_error.emplace_back(PoseError(end, target, options.length_scale_squared), s);
