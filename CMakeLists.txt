@@ -57,6 +57,7 @@ endif()
 
 if(DENSIK_BUILD_TESTS)
   enable_testing()
+  include(tests/cmake/densik_gtests.cmake)
   add_subdirectory(tests)
   if(DENSIK_BUILD_SERVER)
     add_subdirectory(tests/integration)

@@ -18,8 +18,6 @@ target_compile_definitions(densik_integration_tests PRIVATE
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>")
 add_dependencies(densik_integration_tests densik-server)
 
-foreach(suite ServiceTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest)
-  add_test(NAME integration.${suite}
-           COMMAND densik_integration_tests --gtest_filter=${suite}.*)
-  set_tests_properties(integration.${suite} PROPERTIES TIMEOUT 300 LABELS integration)
-endforeach()
+densik_add_gtests(EXECUTABLE densik_integration_tests PREFIX integration
+  NAMES ServiceTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
+  TIMEOUT 300 LABELS integration)

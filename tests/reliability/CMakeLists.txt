@@ -22,19 +22,14 @@ add_dependencies(densik_reliability_tests densik-server)
 
 # One ctest per suite. The kill -9 tests run server processes under load on two cores: alone
 # among the server tests, under the lock the client and replica tests take.
-foreach(suite DeadlineTest StreamCancelTest LimitsTest ClientRetryTest)
-  add_test(NAME reliability.${suite}
-           COMMAND densik_reliability_tests --gtest_filter=${suite}.*)
-  set_tests_properties(reliability.${suite} PROPERTIES TIMEOUT 120 LABELS "reliability;server")
-endforeach()
-add_test(NAME reliability.Kill9Test COMMAND densik_reliability_tests --gtest_filter=Kill9Test.*)
-set_tests_properties(reliability.Kill9Test PROPERTIES
-  TIMEOUT 180 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
-
+densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability
+  NAMES DeadlineTest StreamCancelTest LimitsTest ClientRetryTest
+  TIMEOUT 120 LABELS reliability server)
+densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability NAMES Kill9Test
+  TIMEOUT 180 LABELS reliability server EXCLUSIVE)
 # SIGTERM of the server binary right after SERVING (its table build is cancelled).
-add_test(NAME reliability.SigtermTest COMMAND densik_reliability_tests --gtest_filter=SigtermTest.*)
-set_tests_properties(reliability.SigtermTest PROPERTIES
-  TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "reliability;server")
+densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability NAMES SigtermTest
+  TIMEOUT 120 LABELS reliability server EXCLUSIVE)
 
 # The soak in its short form: scripts/soak.sh 30 (RSS growth under 1% after warm-up, no error).
 # The allocator settles over the first ~15 s (+1-2% in the 300 s runs), so the short form warms

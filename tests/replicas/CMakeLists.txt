@@ -15,9 +15,7 @@ add_dependencies(densik_replica_tests densik-server)
 
 # One ctest per case; they run alone among the server tests (three servers and a load on two
 # cores), under the lock the client tests take.
-foreach(case EveryReplicaServesAndAnswersEqualOneServers SigkillMidLoadFailsNoCall
-             SigkillThenSigtermMidLoadFailNoCall)
-  add_test(NAME replicas.${case} COMMAND densik_replica_tests --gtest_filter=ReplicaTest.${case})
-  set_tests_properties(replicas.${case} PROPERTIES
-    TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "replicas;server")
-endforeach()
+densik_add_gtests(EXECUTABLE densik_replica_tests PREFIX replicas CASE_OF ReplicaTest
+  NAMES EveryReplicaServesAndAnswersEqualOneServers SigkillMidLoadFailsNoCall
+        SigkillThenSigtermMidLoadFailNoCall
+  TIMEOUT 120 LABELS replicas server EXCLUSIVE)
