@@ -31,7 +31,8 @@ foreach(proto IN LISTS DENSIK_PROTOS)
 endforeach()
 
 # densik/v1/wire_enums.h(.cc): the core enums to and from their wire values, shared by the
-# server, the client library and the tools (hence densik::core, for the enums' header).
+# server, the client library and the tools (hence densik::core, for the enums' header);
+# densik/v1/arena_options.h: the protobuf arena settings of server and client.
 add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES} densik/v1/wire_enums.cc)
 add_library(densik::proto ALIAS densik_proto)
 # SYSTEM: the generated headers are not ours to keep warning-free under -Wpedantic.

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <string>
 
+#include "densik/v1/arena_options.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
 #include "engine.h"
 #include "metrics.h"
@@ -29,23 +30,13 @@ class ArenaMessageAllocator final : public grpc::MessageAllocator<Request, Respo
   static constexpr size_t kInlineBytes = 4096;
   class Holder final : public grpc::MessageHolder<Request, Response> {
    public:
-    Holder() : arena_(Options(inline_block_)) {
+    Holder() : arena_(wire::MessageArenaOptions(16 * 1024, inline_block_, kInlineBytes)) {
       this->set_request(google::protobuf::Arena::CreateMessage<Request>(&arena_));
       this->set_response(google::protobuf::Arena::CreateMessage<Response>(&arena_));
     }
     void Release() override { delete this; }
 
    private:
-    static google::protobuf::ArenaOptions Options(char* block) {
-      google::protobuf::ArenaOptions options;
-      options.initial_block = block;
-      options.initial_block_size = kInlineBytes;
-      options.start_block_size = 16 * 1024;
-      // Below glibc's mmap threshold (128 KiB here, server/main.cc): larger blocks would be
-      // mapped and unmapped with every batch, each page faulted in afresh.
-      options.max_block_size = 64 * 1024;
-      return options;
-    }
     alignas(16) char inline_block_[kInlineBytes];
     google::protobuf::Arena arena_;  // after the block it starts in
   };

@@ -14,8 +14,8 @@ set_target_properties(densik_proto PROPERTIES EXPORT_NAME proto)
 # PUBLIC $<BUILD_INTERFACE:${DENSIK_PROTO_OUT}> $<INSTALL_INTERFACE:include>).)
 get_target_property(densik_proto_binary_dir densik_proto BINARY_DIR)
 set(densik_proto_gen_dir ${densik_proto_binary_dir}/gen)
-# The build tree also keeps proto/ itself there, for densik/v1/wire_enums.h (not installed: no
-# installed header includes it).
+# The build tree also keeps proto/ itself there, for densik/v1/wire_enums.h and arena_options.h
+# (not installed: no installed header includes them).
 set_target_properties(densik_proto PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES
     "$<BUILD_INTERFACE:${densik_proto_gen_dir}>;$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/proto>;$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "densik/map_digest.h"
+#include "densik/v1/arena_options.h"
 #include "densik/v1/wire_enums.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 
@@ -22,13 +23,8 @@ namespace {
 // An asynchronous call parses its answer onto an arena the call owns: a SolveBatch answer of
 // 1000 results is 19,000 messages, otherwise as many heap allocations and frees on the
 // caller's threads. (A retried call clears the answer; the arena keeps its blocks until the
-// call ends, one answer's worth per attempt.) Blocks stay below glibc's mmap threshold.
-google::protobuf::ArenaOptions ResponseArenaOptions() {
-  google::protobuf::ArenaOptions options;
-  options.start_block_size = 1024;
-  options.max_block_size = 64 * 1024;
-  return options;
-}
+// call ends, one answer's worth per attempt.)
+google::protobuf::ArenaOptions ResponseArenaOptions() { return wire::MessageArenaOptions(1024); }
 
 std::string JsonSeconds(std::chrono::milliseconds d) {
   char text[32];
@@ -118,21 +114,54 @@ bool NeedsMap(const grpc::Status& status, const Request& request) {
          !status.error_message().starts_with("manipulator");
 }
 
+// What the asynchronous calls share: the answer on a protobuf arena, and the retry of a call
+// that failed UNAVAILABLE within its deadline, started again by an alarm. `Derived` has a
+// public Start() that (re)issues the RPC into response().
+template <typename Derived, typename Response>
+class ArenaRetryCall : public std::enable_shared_from_this<Derived> {
+ protected:
+  ArenaRetryCall(const RetryPolicy& policy, Deadline deadline) : retry_(policy, deadline) {}
+
+  // true when `status` is to be retried: then the alarm calls Start() at the policy's time.
+  bool RetryLater(const grpc::Status& status) {
+    Deadline when;
+    if (!retry_.Next(status, &when)) {
+      alarm_.reset();
+      return false;
+    }
+    // The alarm's callback keeps this call alive until it fires; the next alarm (or the
+    // reset above) releases it.
+    alarm_ = std::make_unique<grpc::Alarm>();
+    alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
+    return true;
+  }
+
+  Response& response() { return response_; }
+
+ private:
+  UntilDeadline retry_;
+  std::unique_ptr<grpc::Alarm> alarm_;
+  google::protobuf::Arena arena_{ResponseArenaOptions()};
+  Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
+};
+
 // One unary call that sends a map by id, asynchronously: on NOT_FOUND for the map it uploads
 // the map once and retries by id, and on a second NOT_FOUND (another replica) sends the grid
 // inline. `Issue` starts the RPC on the callback stub.
 template <typename Request, typename Response, typename Issue>
-class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, Issue>> {
+class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Response> {
+  using Base = ArenaRetryCall<MapCall<Request, Response, Issue>, Response>;
+
  public:
   using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
 
   MapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
           const ClientOptions& options, ObstacleMap map, Deadline deadline, Request request,
           Issue issue, Done done)
-      : stub_(stub),
+      : Base(options.retry, deadline),
+        stub_(stub),
         upload_stub_(upload_stub),
         wait_for_ready_(options.wait_for_ready),
-        retry_(options.retry, deadline),
         map_(std::move(map)),
         deadline_(deadline),
         request_(std::move(request)),
@@ -141,8 +170,8 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
 
   void Start() {
     context_ = MakeContext(deadline_, wait_for_ready_);
-    response_.Clear();
-    issue_(stub_.async(), context_.get(), &request_, &response_,
+    this->response().Clear();
+    issue_(stub_.async(), context_.get(), &request_, &this->response(),
            [self = this->shared_from_this()](grpc::Status status) {
              self->OnDone(std::move(status));
            });
@@ -152,14 +181,7 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   enum class Stage { kById, kAfterUpload, kInline };
 
   void OnDone(grpc::Status status) {
-    Deadline when;
-    if (retry_.Next(status, &when)) {
-      // The alarm's callback keeps this call alive until it fires; the next alarm (or the
-      // reset below) releases it.
-      alarm_ = std::make_unique<grpc::Alarm>();
-      alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
-      return;
-    }
+    if (this->RetryLater(status)) return;
     if (NeedsMap(status, request_)) {
       if (stage_ == Stage::kById) {
         stage_ = Stage::kAfterUpload;
@@ -171,8 +193,7 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
         return;
       }
     }
-    alarm_.reset();
-    done_(std::move(status), response_, stage_ != Stage::kById);
+    done_(std::move(status), this->response(), stage_ != Stage::kById);
   }
 
   void Upload() {
@@ -197,13 +218,9 @@ class MapCall : public std::enable_shared_from_this<MapCall<Request, Response, I
   v1::InverseKinematics::Stub& stub_;
   v1::InverseKinematics::Stub& upload_stub_;
   bool wait_for_ready_;
-  UntilDeadline retry_;
-  std::unique_ptr<grpc::Alarm> alarm_;
   ObstacleMap map_;
   Deadline deadline_;
   Request request_;
-  google::protobuf::Arena arena_{ResponseArenaOptions()};
-  Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
   Issue issue_;
   Done done_;
   Stage stage_ = Stage::kById;
@@ -226,7 +243,9 @@ void StartMapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub
 // One unary call of a shared request, made again while UntilDeadline says so. `issue` starts
 // the RPC on the callback stub.
 template <typename Request, typename Response>
-class RetryingCall : public std::enable_shared_from_this<RetryingCall<Request, Response>> {
+class RetryingCall : public ArenaRetryCall<RetryingCall<Request, Response>, Response> {
+  using Base = ArenaRetryCall<RetryingCall<Request, Response>, Response>;
+
  public:
   using Issue = std::function<void(grpc::ClientContext*, const Request*, Response*,
                                    std::function<void(grpc::Status)>)>;
@@ -234,17 +253,17 @@ class RetryingCall : public std::enable_shared_from_this<RetryingCall<Request, R
 
   RetryingCall(const ClientOptions& options, Deadline deadline,
                std::shared_ptr<const Request> request, Issue issue, Done done)
-      : wait_for_ready_(options.wait_for_ready),
+      : Base(options.retry, deadline),
+        wait_for_ready_(options.wait_for_ready),
         deadline_(deadline),
-        retry_(options.retry, deadline),
         request_(std::move(request)),
         issue_(std::move(issue)),
         done_(std::move(done)) {}
 
   void Start() {
     context_ = MakeContext(deadline_, wait_for_ready_);
-    response_.Clear();
-    issue_(context_.get(), request_.get(), &response_,
+    this->response().Clear();
+    issue_(context_.get(), request_.get(), &this->response(),
            [self = this->shared_from_this()](grpc::Status status) {
              self->OnDone(std::move(status));
            });
@@ -252,26 +271,16 @@ class RetryingCall : public std::enable_shared_from_this<RetryingCall<Request, R
 
  private:
   void OnDone(grpc::Status status) {
-    Deadline when;
-    if (retry_.Next(status, &when)) {
-      alarm_ = std::make_unique<grpc::Alarm>();
-      alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
-      return;
-    }
-    alarm_.reset();
-    done_(std::move(status), response_);
+    if (this->RetryLater(status)) return;
+    done_(std::move(status), this->response());
   }
 
   bool wait_for_ready_;
   Deadline deadline_;
-  UntilDeadline retry_;
-  std::unique_ptr<grpc::Alarm> alarm_;
   std::shared_ptr<const Request> request_;
   Issue issue_;
   Done done_;
   std::unique_ptr<grpc::ClientContext> context_;
-  google::protobuf::Arena arena_{ResponseArenaOptions()};
-  Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
 };
 
 template <typename Request, typename Response>
