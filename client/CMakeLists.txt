@@ -24,10 +24,10 @@ set_target_properties(densik_client PROPERTIES POSITION_INDEPENDENT_CODE ON EXPO
 add_library(densik_loadstats STATIC loadtest/stats.cc)
 target_include_directories(densik_loadstats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/loadtest)
 
-# Obstacle sources and figures shared by the CLI and the load tester.
-add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc)
+# Obstacle sources, figures and flag names shared by the CLI and the load tester.
+add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc cli/option_names.cc)
 target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(densik_client_tools PUBLIC densik::core)
+target_link_libraries(densik_client_tools PUBLIC densik::core densik::proto)
 
 add_executable(densik-cli cli/main.cc)
 target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI11::CLI11

@@ -25,6 +25,7 @@
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
+#include "option_names.h"
 #include "svg.h"
 #include "tls_flags.h"
 
@@ -87,13 +88,6 @@ std::string PoseText(const densik::Pose2& p) {
   return text;
 }
 
-densik::Avoidance ParseAvoidance(const std::string& name) {
-  if (name == "NONE") return densik::Avoidance::kNone;
-  if (name == "A") return densik::Avoidance::kA;
-  if (name == "AB") return densik::Avoidance::kAB;
-  return densik::Avoidance::kABC;
-}
-
 densik::Deadline DeadlineOf(const GlobalOptions& g) {
   return std::chrono::system_clock::now() +
          std::chrono::duration_cast<std::chrono::system_clock::duration>(
@@ -118,20 +112,6 @@ struct SolveArgs {
   std::optional<double> time_budget_ms;
 };
 
-densik::v1::SearchPreset ParsePreset(const std::string& name) {
-  if (name == "fast") return densik::v1::SEARCH_PRESET_FAST;
-  if (name == "balanced") return densik::v1::SEARCH_PRESET_BALANCED;
-  if (name == "exact") return densik::v1::SEARCH_PRESET_EXACT;
-  return densik::v1::SEARCH_PRESET_UNSPECIFIED;
-}
-
-densik::v1::SearchMode ParseMode(const std::string& name) {
-  if (name == "greedy") return densik::v1::SEARCH_MODE_GREEDY;
-  if (name == "depth-first") return densik::v1::SEARCH_MODE_DEPTH_FIRST;
-  if (name == "beam") return densik::v1::SEARCH_MODE_BEAM;
-  return densik::v1::SEARCH_MODE_UNSPECIFIED;
-}
-
 // "CONVERGED" from VERDICT_CONVERGED.
 std::string VerdictText(densik::v1::Verdict verdict) {
   const std::string name = densik::v1::Verdict_Name(verdict);
@@ -154,11 +134,11 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   }
   densik::SolveSettings settings;
   settings.manipulator = a.manipulator;
-  settings.avoidance = ParseAvoidance(a.avoidance);
+  settings.avoidance = densik::tools::AvoidanceFromName(a.avoidance);
   settings.tolerance = a.tolerance;
   settings.outside_occupied = a.outside_occupied;
-  settings.preset = ParsePreset(a.preset);
-  settings.search_mode = ParseMode(a.mode);
+  settings.preset = densik::tools::SearchPresetFromName(a.preset);
+  settings.search_mode = densik::tools::SearchModeFromName(a.mode);
   settings.beam_width = a.beam_width;
   settings.node_budget = a.node_budget;
   settings.time_budget_ms = a.time_budget_ms;

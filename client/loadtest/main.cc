@@ -26,6 +26,7 @@
 #include "densik/grpc_exit.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
+#include "option_names.h"
 #include "stats.h"
 #include "tls_flags.h"
 
@@ -561,13 +562,6 @@ std::string HistogramSvg(const std::vector<const PhaseResult*>& phases) {
   return svg + "</svg>\n";
 }
 
-densik::Avoidance ParseAvoidance(const std::string& name) {
-  if (name == "NONE") return densik::Avoidance::kNone;
-  if (name == "A") return densik::Avoidance::kA;
-  if (name == "AB") return densik::Avoidance::kAB;
-  return densik::Avoidance::kABC;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -665,11 +659,8 @@ int main(int argc, char** argv) {
   w.client = &client;
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
-  w.settings.avoidance = ParseAvoidance(config.avoidance);
-  w.settings.preset = config.preset == "fast"       ? densik::v1::SEARCH_PRESET_FAST
-                      : config.preset == "balanced" ? densik::v1::SEARCH_PRESET_BALANCED
-                      : config.preset == "exact"    ? densik::v1::SEARCH_PRESET_EXACT
-                                                    : densik::v1::SEARCH_PRESET_UNSPECIFIED;
+  w.settings.avoidance = densik::tools::AvoidanceFromName(config.avoidance);
+  w.settings.preset = densik::tools::SearchPresetFromName(config.preset);
   std::optional<densik::OccupancyGrid> grid;
   try {
     if (!config.map_file.empty()) grid = densik::LoadMapServerMap(config.map_file);

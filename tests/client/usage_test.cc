@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "option_names.h"
 #include "run_command.h"
 
 namespace densik {
@@ -12,6 +13,22 @@ using testing::RunCommand;
 
 const std::string kCli = DENSIK_CLI;
 const std::string kLoadtest = DENSIK_LOADTEST;
+
+// The flag names both tools accept (CLI11 checks a flag against them before these run).
+TEST(OptionNames, EachFlagNameMapsToItsValue) {
+  EXPECT_EQ(tools::AvoidanceFromName("NONE"), Avoidance::kNone);
+  EXPECT_EQ(tools::AvoidanceFromName("A"), Avoidance::kA);
+  EXPECT_EQ(tools::AvoidanceFromName("AB"), Avoidance::kAB);
+  EXPECT_EQ(tools::AvoidanceFromName("ABC"), Avoidance::kABC);
+  EXPECT_EQ(tools::SearchPresetFromName("fast"), v1::SEARCH_PRESET_FAST);
+  EXPECT_EQ(tools::SearchPresetFromName("balanced"), v1::SEARCH_PRESET_BALANCED);
+  EXPECT_EQ(tools::SearchPresetFromName("exact"), v1::SEARCH_PRESET_EXACT);
+  EXPECT_EQ(tools::SearchPresetFromName(""), v1::SEARCH_PRESET_UNSPECIFIED);
+  EXPECT_EQ(tools::SearchModeFromName("greedy"), v1::SEARCH_MODE_GREEDY);
+  EXPECT_EQ(tools::SearchModeFromName("depth-first"), v1::SEARCH_MODE_DEPTH_FIRST);
+  EXPECT_EQ(tools::SearchModeFromName("beam"), v1::SEARCH_MODE_BEAM);
+  EXPECT_EQ(tools::SearchModeFromName(""), v1::SEARCH_MODE_UNSPECIFIED);
+}
 
 TEST(CliUsage, NoSubcommandIsUsageError) {
   EXPECT_EQ(RunCommand(kCli + " 2>/dev/null").exit_code, 2);

@@ -1,0 +1,21 @@
+// The names the tools' flags take for the solve settings (--avoidance, --preset, --mode),
+// shared by densik-cli and densik-loadtest. CLI11 checks a flag against the names first.
+#pragma once
+
+#include <string>
+
+#include "densik/sectors.h"
+#include "densik/v1/inverse_kinematics.pb.h"
+
+namespace densik::tools {
+
+/// NONE, A, AB or ABC; any other name is ABC, the default.
+Avoidance AvoidanceFromName(const std::string& name);
+/// fast, balanced or exact; any other name (the empty one: the server's default) is
+/// SEARCH_PRESET_UNSPECIFIED.
+v1::SearchPreset SearchPresetFromName(const std::string& name);
+/// greedy, depth-first or beam; any other name (the empty one: the preset's) is
+/// SEARCH_MODE_UNSPECIFIED.
+v1::SearchMode SearchModeFromName(const std::string& name);
+
+}  // namespace densik::tools
