@@ -2,7 +2,9 @@
 // checks the deadline between chunks, before gRPC's own cancellation) and answers
 // DEADLINE_EXCEEDED promptly, leaving the workers free; cancelled SolveStreams end and their
 // reactors are deleted, however many times it happens.
+#include <algorithm>
 #include <future>
+#include <iostream>
 #include <thread>
 
 #include "reliability_support.h"
@@ -18,11 +20,11 @@ double SecondsSince(Clock::time_point start) {
 
 class DeadlineTest : public ::testing::Test {
  protected:
-  static constexpr int kRepeats = 10;  // 84,000 targets: about a second of ABC on two workers
+  static constexpr int kRepeats = 20;  // 168,000 targets: about a second of ABC on two workers
 
   static void SetUpTestSuite() {
     server::ServerConfig config = CachedConfig(/*metrics=*/true);
-    config.limits.max_batch = 100000;
+    config.limits.max_batch = 200000;
     server_ = StartServer(config).release();
   }
   static void TearDownTestSuite() { delete server_; }
@@ -66,7 +68,7 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   const std::string metrics_before = HttpGetMetrics(server_->metrics_port());
   const double solves_before = SolvesTotal(metrics_before);
   const uint64_t expired_before = RequestCount(metrics_before, "SolveBatch", "DEADLINE_EXCEEDED");
-  // Long enough for the 2.4 MB request to arrive and the workers to start, far shorter than the
+  // Long enough for the 4.8 MB request to arrive and the workers to start, far shorter than the
   // batch.
   constexpr double kDeadlineS = 0.3;
   ASSERT_GT(full_estimate_s, 4 * kDeadlineS) << "the batch is too small to outlast its deadline";
@@ -109,29 +111,55 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
 TEST_F(DeadlineTest, EngineStopsAtTheDeadlineBetweenChunks) {
   const v1::SolveBatchRequest batch = LargeBatch();
   server::Engine& engine = server_->engine();
-  for (const double deadline_s : {-1.0, 0.2}) {
+  struct Run {
+    grpc::Status status;
+    int solved = 0;
+    double seconds = 0.0;
+  };
+  auto run = [&engine](const v1::SolveBatchRequest& request,
+                       std::chrono::system_clock::time_point deadline) {
     server::Engine::BatchJob job;
-    ASSERT_TRUE(engine.PrepareBatch(batch, &job).ok());
+    EXPECT_TRUE(engine.PrepareBatch(request, &job).ok());
     v1::SolveBatchResponse results;
     std::promise<grpc::Status> done;
     const Clock::time_point start = Clock::now();
     engine.RunBatch(
-        job, &results,
-        std::chrono::system_clock::now() +
-            std::chrono::milliseconds(static_cast<int64_t>(deadline_s * 1000)),
-        [] { return false; }, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+        job, &results, deadline, [] { return false; },
+        [&done](grpc::Status s) { done.set_value(std::move(s)); });
     std::future<grpc::Status> answer = done.get_future();
-    ASSERT_EQ(answer.wait_for(std::chrono::seconds(10)), std::future_status::ready);
-    const grpc::Status status = answer.get();
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
-    EXPECT_LT(SecondsSince(start), 2.0);
-    int solved = 0;
-    for (const v1::SolveResponse& r : results.results()) solved += r.states_size() > 0 ? 1 : 0;
-    if (deadline_s < 0) {
-      EXPECT_EQ(solved, 0) << "a batch past its deadline solved targets";
+    Run r;
+    if (answer.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+      ADD_FAILURE() << "the batch did not finish within 60 s";
+      return r;
+    }
+    r.status = answer.get();
+    r.seconds = SecondsSince(start);
+    for (const v1::SolveResponse& x : results.results()) r.solved += x.states_size() > 0 ? 1 : 0;
+    return r;
+  };
+  // How long the whole batch takes on this machine (solves got faster over time; a fixed
+  // deadline once let more than half of it through): a fifth of it, timed. The deadline is a
+  // fifth of the whole, so that about a fifth is solved when the workers stop.
+  v1::SolveBatchRequest part = batch;
+  part.mutable_targets()->DeleteSubrange(batch.targets_size() / 5,
+                                         batch.targets_size() - batch.targets_size() / 5);
+  const Run timed = run(part, std::chrono::system_clock::time_point::max());
+  ASSERT_TRUE(timed.status.ok()) << timed.status.error_message();
+  const double whole_s = 5.0 * timed.seconds;
+  const double deadline_s = std::max(0.02, whole_s / 5);
+  std::cout << "whole batch about " << whole_s << " s; deadline " << deadline_s << " s\n";
+  for (const double d : {-1.0, deadline_s}) {
+    const Run r = run(batch, std::chrono::system_clock::now() +
+                                 std::chrono::microseconds(static_cast<int64_t>(d * 1e6)));
+    EXPECT_EQ(r.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED)
+        << r.status.error_message();
+    EXPECT_LT(r.seconds, deadline_s + 2.0);
+    if (d < 0) {
+      EXPECT_EQ(r.solved, 0) << "a batch past its deadline solved targets";
     } else {
-      EXPECT_GT(solved, 0) << "the workers did not start within 200 ms";
-      EXPECT_LT(solved, batch.targets_size() / 2);
+      std::cout << "solved " << r.solved << " of " << batch.targets_size() << " by the deadline\n";
+      EXPECT_GT(r.solved, 0) << "the workers did not start before the deadline";
+      EXPECT_LT(r.solved, batch.targets_size() / 2);
     }
   }
   ExpectHealthy(server_->port());
