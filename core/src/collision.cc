@@ -129,9 +129,60 @@ bool ClipToBox(GridSegment& s, double w, double h) {
   if (t0 > t1 || !std::isfinite(t0) || !std::isfinite(t1)) return false;
   const double u0 = s.u0 + t0 * du, v0 = s.v0 + t0 * dv;
   const double u1 = s.u0 + t1 * du, v1 = s.v0 + t1 * dv;
+  if (!std::isfinite(u0) || !std::isfinite(v0) || !std::isfinite(u1) || !std::isfinite(v1)) {
+    return false;  // not reached for finite grid coordinates (FarSegmentOnGrid handles others)
+  }
   s = {std::clamp(u0, 0.0, w), std::clamp(v0, 0.0, h), std::clamp(u1, 0.0, w),
        std::clamp(v1, 0.0, h), true};
   return true;
+}
+
+bool Finite(const GridSegment& s) {
+  return std::isfinite(s.u0) && std::isfinite(s.v0) && std::isfinite(s.u1) && std::isfinite(s.v1);
+}
+
+// The part on the grid of a segment with an end so far from the grid (in cells) that its grid
+// coordinate overflows a double: an origin near 1e308 against an arm near (0, 0), found by
+// fuzzing, turned the clip's arithmetic into inf - inf = NaN. Long double (x86-64's 80-bit
+// format) holds every such coordinate. The segment is clipped one axis at a time, each cut
+// point computed from the line's slope at a coordinate on the grid (a parametric clip would
+// lose a grid of a few cells against a segment of 1e310), and only the clipped part, which lies
+// on the grid, comes back in doubles. Returns false when no part of it lies on the grid.
+bool FarSegmentOnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                      GridSegment* out) {
+  using Real = long double;
+  const Real inv = Real{1} / grid.resolution();
+  Real u0 = (Real{a.x()} - grid.origin().x()) * inv;
+  Real v0 = (Real{a.y()} - grid.origin().y()) * inv;
+  Real u1 = (Real{b.x()} - grid.origin().x()) * inv;
+  Real v1 = (Real{b.y()} - grid.origin().y()) * inv;
+  const Real w = grid.width(), h = grid.height();
+  // Clips (x0, y0)-(x1, y1) to x in [0, limit], y following the line.
+  auto clip_axis = [](Real& x0, Real& y0, Real& x1, Real& y1, Real limit) {
+    if (x0 > x1) {
+      std::swap(x0, x1);
+      std::swap(y0, y1);
+    }
+    if (x1 < 0 || x0 > limit) return false;
+    if (x0 == x1) return true;
+    const Real slope = (y1 - y0) / (x1 - x0);
+    if (x0 < 0) {
+      y0 = y0 + (0 - x0) * slope;
+      x0 = 0;
+    }
+    if (x1 > limit) {
+      y1 = y1 - (x1 - limit) * slope;
+      x1 = limit;
+    }
+    return true;
+  };
+  if (!clip_axis(u0, v0, u1, v1, w) || !clip_axis(v0, u0, v1, u1, h)) return false;
+  const auto on_grid = [](Real x, Real limit) {
+    return static_cast<double>(std::clamp(x, Real{0}, limit));
+  };
+  *out = {SnapToLine(on_grid(u0, w)), SnapToLine(on_grid(v0, h)), SnapToLine(on_grid(u1, w)),
+          SnapToLine(on_grid(v1, h)), true};
+  return Finite(*out);
 }
 
 template <typename Visit>
@@ -139,7 +190,11 @@ bool VisitGridCells(const OccupancyGrid& grid, const Eigen::Vector2d& a, const E
                     Visit&& visit) {
   if (!a.allFinite() || !b.allFinite()) return false;
   GridSegment s = ToGrid(grid, a, b);
-  if (!s.inside_box && !ClipToBox(s, grid.width(), grid.height())) return false;
+  if (!Finite(s)) {
+    if (!FarSegmentOnGrid(grid, a, b, &s)) return false;
+  } else if (!s.inside_box && !ClipToBox(s, grid.width(), grid.height())) {
+    return false;
+  }
   return ForEachEnteredCell(s.u0, s.v0, s.u1, s.v1, grid.width(), grid.height(), visit);
 }
 

@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string_view>
 #include <utility>
@@ -32,7 +33,19 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int widt
 
 Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d u = (p - origin_) / resolution_;
-  return {static_cast<int>(std::floor(u.x())), static_cast<int>(std::floor(u.y()))};
+  // Saturated to the int range: a cell index beyond it (a far point, or an origin near the
+  // double range) is outside the grid either way, and the conversion would be undefined.
+  auto index = [](double x) {
+    const double f = std::floor(x);
+    if (!(f > static_cast<double>(std::numeric_limits<int>::min()))) {
+      return std::numeric_limits<int>::min();
+    }
+    if (!(f < static_cast<double>(std::numeric_limits<int>::max()))) {
+      return std::numeric_limits<int>::max();
+    }
+    return static_cast<int>(f);
+  };
+  return {index(u.x()), index(u.y())};
 }
 
 bool OccupancyGrid::OccupiedAt(const Eigen::Vector2d& p) const {

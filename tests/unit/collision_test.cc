@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -290,6 +291,34 @@ INSTANTIATE_TEST_SUITE_P(Grids, RandomCrossCheckTest,
                                            RandomCase{{-0.73, 0.41}, 0.1, 40, 30, true, 2},
                                            RandomCase{{-1.3, 0.7}, 0.25, 16, 12, false, 3},
                                            RandomCase{{2.0, -6.0}, 0.25, 16, 12, true, 4}));
+
+// Found by tests/fuzz (put_obstacle_map, UBSan): a map with its origin at x = 1e308 put the arm
+// near (0, 0) more than the double range of cells from the grid; the clip computed inf - inf
+// and converted the NaN to an integer.
+TEST(FarSegmentTest, GridCoordinatesBeyondTheDoubleRange) {
+  std::vector<uint8_t> cells(24 * 24, 1);
+  const OccupancyGrid far(Eigen::Vector2d(1e308, -2.0), 0.0055626846462680036, 24, 24, cells);
+  EXPECT_FALSE(SegmentCollides(far, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)));
+  EXPECT_TRUE(SegmentCells(far, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)).empty());
+  EXPECT_EQ(far.CellOf(Eigen::Vector2d(0, 0)).x(), std::numeric_limits<int>::min());
+  const OccupancyGrid far_walled(Eigen::Vector2d(1e308, -2.0), 0.0055626846462680036, 24, 24, cells,
+                                 /*outside_occupied=*/true);
+  EXPECT_TRUE(SegmentCollides(far_walled, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)));
+
+  // A segment that does cross a grid of cells of 1e-300, its ends 1e310 cells away on either
+  // side: the part on the grid is traced, through row 5 only.
+  std::vector<uint8_t> one(10 * 10, 0);
+  one[5 * 10 + 3] = 1;  // cell (3, 5)
+  const OccupancyGrid tiny(Eigen::Vector2d(0, 0), 1e-300, 10, 10, one);
+  const Eigen::Vector2d a(-1e10, 5.5e-300), b(1e10, 5.5e-300);
+  EXPECT_TRUE(SegmentCollides(tiny, a, b));
+  const std::vector<Eigen::Vector2i> entered = SegmentCells(tiny, a, b);
+  ASSERT_EQ(entered.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(entered[static_cast<size_t>(i)], Eigen::Vector2i(i, 5));
+  // The same line one row up misses the occupied cell.
+  EXPECT_FALSE(
+      SegmentCollides(tiny, Eigen::Vector2d(-1e10, 6.5e-300), Eigen::Vector2d(1e10, 6.5e-300)));
+}
 
 TEST(BodyCollidesTest, FollowsTheFrameAndEveryPieceOfThePolyline) {
   // 0.1 grid at the origin, one occupied cell covering [0.5, 0.6) x [0.3, 0.4).

@@ -40,7 +40,8 @@ class OccupancyGrid {
   }
   /// Whether the cell containing a world point is occupied.
   bool OccupiedAt(const Eigen::Vector2d& p) const;
-  /// The (ix, iy) of the cell containing a world point (may lie outside the grid).
+  /// The (ix, iy) of the cell containing a world point (may lie outside the grid; saturated to
+  /// the int range far from it).
   Eigen::Vector2i CellOf(const Eigen::Vector2d& p) const;
   /// World position of a cell's centre.
   Eigen::Vector2d CellCenter(int ix, int iy) const;
