@@ -7,7 +7,6 @@ find_package(nlohmann_json CONFIG REQUIRED)
 
 add_library(densik_client
   src/client.cc
-  src/grpc_exit.cc
   src/map_digest.cc
   src/tls.cc
 )

@@ -21,7 +21,6 @@
 #include <string>
 
 #include "densik/client.h"
-#include "densik/grpc_exit.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
@@ -319,7 +318,6 @@ int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismat
 }  // namespace
 
 int main(int argc, char** argv) {
-  const densik::GrpcExitGuard grpc_exit;  // first: it runs after every gRPC object of main
   GlobalOptions g;
   CLI::App app{"densik-cli: calls densik-server"};
   app.add_option("--server", g.server, "gRPC target: HOST:PORT, dns:///host:port, ipv4:A,B")

@@ -23,7 +23,6 @@
 #include <thread>
 
 #include "densik/client.h"
-#include "densik/grpc_exit.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
 #include "option_names.h"
@@ -565,7 +564,6 @@ std::string HistogramSvg(const std::vector<const PhaseResult*>& phases) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const densik::GrpcExitGuard grpc_exit;  // first: it runs after every gRPC object of main
   // As in densik-server: Debian's Abseil keeps absl::Mutex's deadlock detector on, a cost on
   // every lock gRPC takes that would load this machine's cores beside the server under test.
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);

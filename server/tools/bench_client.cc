@@ -19,7 +19,6 @@
 
 #include "densik/client.h"
 #include "densik/density.h"
-#include "densik/grpc_exit.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
@@ -97,7 +96,6 @@ std::unique_ptr<grpc::ClientContext> Context(double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const densik::GrpcExitGuard grpc_exit;  // first: it runs after every gRPC object of main
   std::string server = "127.0.0.1:50051";
   std::vector<std::string> map_files;
   std::string targets_file;

@@ -9,12 +9,10 @@
 #include <thread>
 
 #include "densik/client.h"
-#include "densik/grpc_exit.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "tls_flags.h"
 
 int main(int argc, char** argv) {
-  const densik::GrpcExitGuard grpc_exit;  // first: it runs after every gRPC object of main
   std::string server = "127.0.0.1:50051";
   std::string service;
   double timeout_s = 10.0;

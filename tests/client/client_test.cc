@@ -2,7 +2,6 @@
 // path, retries across a server restart, round_robin over two servers, asynchronous calls and
 // sessions. Solutions are checked independently: the forward kinematics of the returned states,
 // accumulated here with plain cos/sin, must give the returned frames and end pose.
-#include <grpc/grpc.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +9,6 @@
 #include <thread>
 
 #include "densik/client.h"
-#include "densik/grpc_exit.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
 #include "test_server.h"
@@ -311,23 +309,6 @@ TEST(ClientRoundRobin, CallsSpreadOverTwoServers) {
   EXPECT_EQ(a.maps(), 2u);
   EXPECT_EQ(b.maps(), 2u);
   EXPECT_LE(uploads, 4);
-}
-
-// A tool's main declares a GrpcExitGuard first: when it goes, gRPC must be shut down for good,
-// even though the asynchronous call's last reference is dropped on one of gRPC's threads.
-TEST(GrpcExitGuard, LeavesGrpcShutDownAfterFailedCalls) {
-  {
-    const GrpcExitGuard grpc_exit;
-    ClientOptions options;
-    options.retry.max_attempts = 1;
-    options.timeout = 2s;
-    Client client("127.0.0.1:1", options);  // nothing listens on port 1
-    EXPECT_EQ(client.Ping().error_code(), grpc::StatusCode::UNAVAILABLE);
-    std::promise<grpc::Status> done;
-    client.PingAsync([&done](grpc::Status status) { done.set_value(std::move(status)); });
-    EXPECT_EQ(done.get_future().get().error_code(), grpc::StatusCode::UNAVAILABLE);
-  }
-  EXPECT_EQ(grpc_is_initialized(), 0);
 }
 
 }  // namespace
