@@ -119,10 +119,17 @@ int main(int argc, char** argv) {
   // the soak measured +58% RSS over 300 s (steps of ~11 MiB as gRPC's threads took new arenas),
   // +4% with 2 arenas alone, and a flat RSS with 2 arenas and the thresholds fixed at glibc's
   // initial 128 KiB (heaptrack: no leak; the heap in use stays at ~22 MB).
+  // Fixed, but not at 128 KiB: there every SolveBatch answer (about 600 KB per 1000 targets)
+  // was mapped and unmapped per call, its pages faulted in afresh and the unmap's TLB
+  // shootdowns paid on both cores (page faults and munmap were ~13% of the server's CPU in a
+  // batch load). Answers up to kMallocMmapThreshold come from the heap; what freed memory may
+  // stay resident at the top of each arena is bounded by kMallocTrimThreshold.
+  constexpr int kMallocMmapThreshold = 8 << 20;
+  constexpr int kMallocTrimThreshold = 16 << 20;
   if (malloc_arenas > 0) {
     mallopt(M_ARENA_MAX, malloc_arenas);
-    mallopt(M_MMAP_THRESHOLD, 128 << 10);
-    mallopt(M_TRIM_THRESHOLD, 128 << 10);
+    mallopt(M_MMAP_THRESHOLD, kMallocMmapThreshold);
+    mallopt(M_TRIM_THRESHOLD, kMallocTrimThreshold);
   }
   config.reflection = !no_reflection;
   config.limits.default_preset = default_preset == "fast"       ? densik::SearchPreset::kFast

@@ -8,9 +8,9 @@
 
 namespace densik::wire {
 
-/// Largest arena block: below the mmap threshold that densik-server sets for glibc (128 KiB,
-/// server/main.cc), and glibc's default one. Larger blocks would be mapped and unmapped with
-/// every batch, each page faulted in afresh.
+/// Largest arena block: below glibc's default mmap threshold (128 KiB, which a client keeps)
+/// and the one densik-server sets (server/main.cc). Larger blocks would be mapped and unmapped
+/// with every batch, each page faulted in afresh.
 inline constexpr size_t kMaxArenaBlockBytes = 64 * 1024;
 
 /// Options of an arena that first fills `initial_block` (nullptr: none) and then grows from
