@@ -9,3 +9,13 @@ add_executable(densik-microbench microbench.cc)
 target_link_libraries(densik-microbench PRIVATE densik::core benchmark::benchmark)
 target_compile_definitions(densik-microbench PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
+
+# A Solve answer's encoding and decoding (server/convert.h and the client library), without
+# the transport.
+if(DENSIK_BUILD_SERVER)
+  add_executable(densik-wirebench wire_bench.cc)
+  target_link_libraries(densik-wirebench PRIVATE densik::service densik::client
+                                                 benchmark::benchmark)
+  target_compile_definitions(densik-wirebench PRIVATE
+    DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
+endif()

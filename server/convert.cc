@@ -260,8 +260,14 @@ void FromPose(const Pose2& pose, v1::Pose2D* out) {
 
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out) {
   out->mutable_states()->Assign(solution.states.begin(), solution.states.end());
-  out->mutable_frames()->Reserve(static_cast<int>(solution.frames.size()));
-  for (const Pose2& frame : solution.frames) FromPose(frame, out->add_frames());
+  google::protobuf::RepeatedField<double>& frames = *out->mutable_frames();
+  frames.Resize(3 * static_cast<int>(solution.frames.size()), 0.0);
+  double* packed = frames.mutable_data();
+  for (const Pose2& frame : solution.frames) {
+    *packed++ = frame.x();
+    *packed++ = frame.y();
+    *packed++ = frame.theta();
+  }
   FromPose(solution.end_effector, out->mutable_end_effector());
   out->set_error(solution.error);
   out->set_collision_free(solution.collision_free);

@@ -418,8 +418,13 @@ SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response
   if (!out.status.ok()) return out;
   Solution& s = out.solution;
   s.states.assign(response.states().begin(), response.states().end());
-  s.frames.reserve(static_cast<size_t>(response.frames_size()));
-  for (const v1::Pose2D& f : response.frames()) s.frames.emplace_back(f.x(), f.y(), f.theta());
+  // Whole triples only: a server that sent a partial one would not make this read past the end.
+  const int num_frames = response.frames_size() / 3;
+  s.frames.reserve(static_cast<size_t>(num_frames));
+  for (int k = 0; k < num_frames; ++k) {
+    s.frames.emplace_back(response.frames(3 * k), response.frames(3 * k + 1),
+                          response.frames(3 * k + 2));
+  }
   const v1::Pose2D& end = response.end_effector();
   s.end_effector = Pose2(end.x(), end.y(), end.theta());
   s.error = response.error();

@@ -70,13 +70,13 @@ v1::OccupancyGrid ToProto(const densik::OccupancyGrid& grid) {
 
 bool SameAsCore(const v1::SolveResponse& r, const densik::Solution& s) {
   if (r.states_size() != static_cast<int>(s.states.size()) ||
-      r.frames_size() != static_cast<int>(s.frames.size())) {
+      r.frames_size() != 3 * static_cast<int>(s.frames.size())) {
     return false;
   }
   for (size_t k = 0; k < s.states.size(); ++k) {
     const int i = static_cast<int>(k);
-    if (r.states(i) != s.states[k] || r.frames(i).x() != s.frames[k].x() ||
-        r.frames(i).y() != s.frames[k].y() || r.frames(i).theta() != s.frames[k].theta()) {
+    if (r.states(i) != s.states[k] || r.frames(3 * i) != s.frames[k].x() ||
+        r.frames(3 * i + 1) != s.frames[k].y() || r.frames(3 * i + 2) != s.frames[k].theta()) {
       return false;
     }
   }

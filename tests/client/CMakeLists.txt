@@ -11,7 +11,8 @@ set(DENSIK_CLIENT_TEST_DEFINITIONS
   DENSIK_LOADTEST="$<TARGET_FILE:densik-loadtest>")
 
 # No server needed: latency statistics, the digest against the server's, CLI usage errors.
-add_executable(densik_client_unit_tests stats_test.cc digest_test.cc usage_test.cc)
+add_executable(densik_client_unit_tests stats_test.cc digest_test.cc usage_test.cc
+                                        answer_wire_test.cc)
 target_link_libraries(densik_client_unit_tests PRIVATE densik_loadstats densik::client
                       densik_client_tools densik::service GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_client_unit_tests PRIVATE ${DENSIK_CLIENT_TEST_DEFINITIONS})

@@ -52,7 +52,7 @@ void CheckResponse(const server::LoadedManipulator& manipulator, const Occupancy
                    const v1::SolveResponse& response) {
   const Manipulator& arm = manipulator.manipulator;
   DENSIK_FUZZ_CHECK(response.states_size() == arm.num_modules());
-  DENSIK_FUZZ_CHECK(response.frames_size() == arm.num_modules());
+  DENSIK_FUZZ_CHECK(response.frames_size() == 3 * arm.num_modules());
   std::vector<int> states(response.states().begin(), response.states().end());
   for (int i = 0; i < arm.num_modules(); ++i) {
     DENSIK_FUZZ_CHECK(states[i] >= 0 && states[i] < static_cast<int>(arm.module(i).states.size()));

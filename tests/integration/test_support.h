@@ -105,7 +105,7 @@ inline void ExpectConsistent(const v1::SolveResponse& r, const Pose2& target,
                              const OccupancyGrid* grid, double tolerance = 0.2,
                              double reach = 17.0) {
   ASSERT_EQ(r.states_size(), 17);
-  ASSERT_EQ(r.frames_size(), 17);
+  ASSERT_EQ(r.frames_size(), 3 * 17);
   double x = 0.0, y = 0.0, theta = 0.0;
   for (int k = 0; k < 17; ++k) {
     ASSERT_GE(r.states(k), 0);
@@ -113,9 +113,9 @@ inline void ExpectConsistent(const v1::SolveResponse& r, const Pose2& target,
     theta += (r.states(k) - 2) * 18.0 * std::numbers::pi / 180.0;
     x += std::cos(theta);
     y += std::sin(theta);
-    EXPECT_NEAR(r.frames(k).x(), x, 1e-9) << "frame " << k;
-    EXPECT_NEAR(r.frames(k).y(), y, 1e-9) << "frame " << k;
-    EXPECT_NEAR(WrapDifference(r.frames(k).theta() - theta), 0.0, 1e-9) << "frame " << k;
+    EXPECT_NEAR(r.frames(3 * k), x, 1e-9) << "frame " << k;
+    EXPECT_NEAR(r.frames(3 * k + 1), y, 1e-9) << "frame " << k;
+    EXPECT_NEAR(WrapDifference(r.frames(3 * k + 2) - theta), 0.0, 1e-9) << "frame " << k;
   }
   EXPECT_NEAR(r.end_effector().x(), x, 1e-9);
   EXPECT_NEAR(r.end_effector().y(), y, 1e-9);
@@ -150,12 +150,12 @@ inline void ExpectSameAsCore(const v1::SolveResponse& r, const Solution& s) {
   for (size_t k = 0; k < s.states.size(); ++k) {
     ASSERT_EQ(r.states(static_cast<int>(k)), s.states[k]) << "module " << k;
   }
-  ASSERT_EQ(r.frames_size(), static_cast<int>(s.frames.size()));
+  ASSERT_EQ(r.frames_size(), 3 * static_cast<int>(s.frames.size()));
   for (size_t k = 0; k < s.frames.size(); ++k) {
-    const v1::Pose2D& f = r.frames(static_cast<int>(k));
-    ASSERT_EQ(f.x(), s.frames[k].x());
-    ASSERT_EQ(f.y(), s.frames[k].y());
-    ASSERT_EQ(f.theta(), s.frames[k].theta());
+    const int i = 3 * static_cast<int>(k);
+    ASSERT_EQ(r.frames(i), s.frames[k].x()) << "frame " << k;
+    ASSERT_EQ(r.frames(i + 1), s.frames[k].y()) << "frame " << k;
+    ASSERT_EQ(r.frames(i + 2), s.frames[k].theta()) << "frame " << k;
   }
   ASSERT_EQ(r.end_effector().x(), s.end_effector.x());
   ASSERT_EQ(r.end_effector().y(), s.end_effector.y());

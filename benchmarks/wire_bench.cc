@@ -1,0 +1,94 @@
+// Google Benchmark of a Solve answer's way over the wire, without the transport: the server
+// fills a SolveResponse from a solution (server/convert.h), serializes it, the client parses it
+// into an arena message and converts it back (densik::ToSolveResult); once per answer and for
+// a SolveBatch of 1000. Solutions: the greedy ABC pass on the paper benchmark's map_1000.
+// Data: tests/data/bench (DENSIK_BENCH_DATA_DIR).
+#include <benchmark/benchmark.h>
+#include <google/protobuf/arena.h>
+
+#include <string>
+#include <vector>
+
+#include "convert.h"
+#include "densik/client.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/map_io.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+
+namespace {
+
+struct Answers {
+  std::vector<densik::Solution> solutions;
+  Answers() {
+    const densik::Manipulator manipulator = densik::MakePaperManipulator(17);
+    const densik::SectionDensities densities = densik::SectionDensities::Build(manipulator);
+    const densik::Solver solver(manipulator, densities);
+    const densik::ObstacleField field(
+        manipulator,
+        densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
+    const std::vector<densik::Pose2> targets =
+        densik::LoadTargetsCsv(std::string(DENSIK_BENCH_DATA_DIR) + "/targets.csv");
+    for (size_t k = 0; k < 1000; ++k) {
+      solutions.push_back(solver.Solve(targets[k * targets.size() / 1000], &field, {}));
+    }
+  }
+};
+
+const Answers& Shared() {
+  static const Answers answers;
+  return answers;
+}
+
+// One answer: server-side fill and serialize, client-side parse and convert.
+void BM_SolveAnswerRoundTrip(benchmark::State& state) {
+  const Answers& a = Shared();
+  std::string wire;
+  size_t i = 0;
+  for (auto _ : state) {
+    const densik::Solution& s = a.solutions[i];
+    i = (i + 1) % a.solutions.size();
+    {
+      google::protobuf::Arena arena;
+      auto* response = google::protobuf::Arena::CreateMessage<densik::v1::SolveResponse>(&arena);
+      densik::server::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response);
+      wire.clear();
+      response->SerializeToString(&wire);
+    }
+    google::protobuf::Arena arena;
+    auto* parsed = google::protobuf::Arena::CreateMessage<densik::v1::SolveResponse>(&arena);
+    if (!parsed->ParseFromString(wire)) state.SkipWithError("parse failed");
+    benchmark::DoNotOptimize(densik::ToSolveResult(grpc::Status::OK, *parsed));
+  }
+  state.counters["bytes"] = static_cast<double>(wire.size());
+}
+BENCHMARK(BM_SolveAnswerRoundTrip)->Unit(benchmark::kMicrosecond);
+
+// The answers of a SolveBatch of 1000 targets: fill and serialize, parse (no conversion).
+void BM_BatchAnswerRoundTrip(benchmark::State& state) {
+  const Answers& a = Shared();
+  std::string wire;
+  for (auto _ : state) {
+    {
+      google::protobuf::Arena arena;
+      auto* response =
+          google::protobuf::Arena::CreateMessage<densik::v1::SolveBatchResponse>(&arena);
+      for (const densik::Solution& s : a.solutions) {
+        densik::server::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response->add_results());
+      }
+      wire.clear();
+      response->SerializeToString(&wire);
+    }
+    google::protobuf::Arena arena;
+    auto* parsed = google::protobuf::Arena::CreateMessage<densik::v1::SolveBatchResponse>(&arena);
+    if (!parsed->ParseFromString(wire)) state.SkipWithError("parse failed");
+    benchmark::DoNotOptimize(parsed->results_size());
+  }
+  state.counters["bytes"] = static_cast<double>(wire.size());
+}
+BENCHMARK(BM_BatchAnswerRoundTrip)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,83 @@
+// A Solve answer on the wire: the server's conversion (server/convert.h) and the client's
+// (densik::ToSolveResult) give back every figure of the solution exactly, the frames travel
+// packed in field 12, and a malformed frames field cannot make the client read past its end.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "convert.h"
+#include "densik/client.h"
+#include "densik/manipulator.h"
+
+namespace densik {
+namespace {
+
+Solution SomeSolution() {
+  const Manipulator arm = MakePaperManipulator(17);
+  Solution s;
+  for (int k = 0; k < arm.num_modules(); ++k) s.states.push_back((3 * k + 1) % 5);
+  s.frames = arm.ForwardKinematics(s.states);
+  s.end_effector = s.frames.back();
+  s.error = 0.123456789;
+  s.collision_free = false;
+  s.first_colliding_module = 6;
+  s.converged = false;
+  s.solve_time = std::chrono::nanoseconds(4321);
+  return s;
+}
+
+TEST(AnswerWireTest, EveryFigureSurvivesTheRoundTripExactly) {
+  const Solution s = SomeSolution();
+  v1::SolveResponse sent;
+  server::FromSolution(s, v1::OUTCOME_COLLISION, &sent);
+  v1::SolveResponse received;
+  ASSERT_TRUE(received.ParseFromString(sent.SerializeAsString()));
+  const SolveResult r = ToSolveResult(grpc::Status::OK, received);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.solution.states, s.states);
+  ASSERT_EQ(r.solution.frames.size(), s.frames.size());
+  for (size_t k = 0; k < s.frames.size(); ++k) {
+    EXPECT_EQ(r.solution.frames[k].x(), s.frames[k].x()) << "frame " << k;
+    EXPECT_EQ(r.solution.frames[k].y(), s.frames[k].y()) << "frame " << k;
+    EXPECT_EQ(r.solution.frames[k].theta(), s.frames[k].theta()) << "frame " << k;
+  }
+  EXPECT_EQ(r.solution.end_effector.x(), s.end_effector.x());
+  EXPECT_EQ(r.solution.end_effector.theta(), s.end_effector.theta());
+  EXPECT_EQ(r.solution.error, s.error);
+  EXPECT_EQ(r.solution.collision_free, s.collision_free);
+  EXPECT_EQ(r.solution.first_colliding_module, s.first_colliding_module);
+  EXPECT_EQ(r.solution.converged, s.converged);
+  EXPECT_EQ(r.solution.solve_time, s.solve_time);
+  EXPECT_EQ(r.outcome, v1::OUTCOME_COLLISION);
+}
+
+// Field 12, wire type 2 (packed): one tag byte, a two-byte length, then 17 * 3 doubles.
+TEST(AnswerWireTest, FramesArePackedInField12) {
+  const Solution s = SomeSolution();
+  v1::SolveResponse only_frames;
+  server::FromSolution(s, v1::OUTCOME_COLLISION, &only_frames);
+  v1::SolveResponse frames;
+  *frames.mutable_frames() = only_frames.frames();
+  const std::string wire = frames.SerializeAsString();
+  const size_t payload = 17 * 3 * sizeof(double);
+  ASSERT_EQ(wire.size(), 1 + 2 + payload);
+  EXPECT_EQ(static_cast<unsigned char>(wire[0]), (12u << 3) | 2u);
+  EXPECT_EQ(static_cast<unsigned char>(wire[1]), (payload & 0x7f) | 0x80);
+  EXPECT_EQ(static_cast<unsigned char>(wire[2]), payload >> 7);
+}
+
+// A server that sent a partial triple: the client keeps the whole triples only.
+TEST(AnswerWireTest, APartialTripleIsDropped) {
+  v1::SolveResponse response;
+  for (int k = 0; k < 7; ++k) response.add_frames(0.5 * k);
+  const SolveResult r = ToSolveResult(grpc::Status::OK, response);
+  ASSERT_EQ(r.solution.frames.size(), 2u);
+  EXPECT_EQ(r.solution.frames[1].x(), 1.5);
+  EXPECT_EQ(r.solution.frames[1].y(), 2.0);
+  EXPECT_NEAR(r.solution.frames[1].theta(), 2.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace densik
