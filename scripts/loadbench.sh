@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The load tests of docs/BENCHMARKS.md section 4 against a local densik-server: Solve (ABC, by
+# map_id) against Ping at concurrency 1 and with 32 in flight (--compare-ping: both methods in
+# the same run, alternating), then SolveBatch. Each run starts a fresh server on 127.0.0.1 and
+# waits for its search tables: their build (about 1 s of CPU right after SERVING) would
+# otherwise compete with the first second of load on a two-core machine and the figures would
+# not be the steady state's.
+# Usage: scripts/loadbench.sh [RUNS]   (RUNS = 1 by default; BUILD_DIR=build/release by default,
+#        OUT_DIR for the JSON reports, a temporary directory by default)
+# Needs a Release build with the server and client: cmake -B build/release -G Ninja
+# -DCMAKE_BUILD_TYPE=Release && ninja -C build/release densik-server densik-loadtest
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+RUNS=${1:-1}
+BUILD_DIR=${BUILD_DIR:-build/release}
+SERVER=$BUILD_DIR/server/densik-server
+LOADTEST=$BUILD_DIR/client/densik-loadtest
+MAP=tests/data/bench/map_1000.yaml
+for tool in "$SERVER" "$LOADTEST"; do
+  [ -x "$tool" ] || { echo "loadbench: $tool not built (BUILD_DIR=$BUILD_DIR)" >&2; exit 2; }
+done
+WORK=$(mktemp -d)
+OUT_DIR=${OUT_DIR:-$WORK}
+mkdir -p "$OUT_DIR"
+server_pid=""
+cleanup() {
+  if [ -n "$server_pid" ]; then kill "$server_pid" 2>/dev/null || true; wait "$server_pid" || true; fi
+  rm -rf "$WORK/cache"
+}
+trap cleanup EXIT
+
+for run in $(seq 1 "$RUNS"); do
+  log=$WORK/server-$run.log
+  "$SERVER" --listen 127.0.0.1:0 --metrics "" --cache-dir "$WORK/cache" >"$log" 2>&1 &
+  server_pid=$!
+  port=""
+  for _ in $(seq 1 300); do  # at most 60 s to SERVING and its search tables
+    port=$(sed -n 's/.*SERVING on port \([0-9]*\).*/\1/p' "$log" | head -1)
+    [ -n "$port" ] && grep -q "search tables ready" "$log" && break
+    kill -0 "$server_pid" 2>/dev/null || { cat "$log" >&2; exit 1; }
+    sleep 0.2
+  done
+  grep -q "search tables ready" "$log" || { echo "loadbench: no search tables after 60 s" >&2; exit 1; }
+  target=127.0.0.1:$port
+  echo "== run $run of $RUNS (server pid $server_pid, port $port, load $(cut -d' ' -f1 /proc/loadavg))"
+  timeout 300 "$LOADTEST" --server "$target" --method solve --concurrency 1 --requests 10000 \
+    --warmup 500 --map "$MAP" --compare-ping --json "$OUT_DIR/c1-$run.json" 2>>"$OUT_DIR/progress.log" |
+    grep -E "Ping's throughput" | sed 's/^/concurrency 1:  /'
+  timeout 120 "$LOADTEST" --server "$target" --method solve --concurrency 32 --duration 6 \
+    --warmup 1000 --map "$MAP" --compare-ping --json "$OUT_DIR/c32-$run.json" 2>>"$OUT_DIR/progress.log" |
+    grep -E "Ping's throughput" | sed 's/^/32 in flight:   /'
+  timeout 300 "$LOADTEST" --server "$target" --method batch --concurrency 2 --batch-size 1000 \
+    --requests 60 --warmup 4 --map "$MAP" --json "$OUT_DIR/batch-$run.json" 2>>"$OUT_DIR/progress.log" |
+    grep -E "Targets/sec" | sed 's/^ */SolveBatch:     /'
+  kill "$server_pid"
+  wait "$server_pid" || true
+  server_pid=""
+done
+echo "JSON reports in $OUT_DIR"
