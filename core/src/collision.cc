@@ -106,56 +106,21 @@ GridSegment ToGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
   return s;
 }
 
-// Clips a segment to the closed rectangle [0, w] x [0, h] (Liang-Barsky). Returns false when
-// nothing remains. Cells outside the grid are free here, so the clipped part is all that can
-// enter an occupied cell.
-bool ClipToBox(GridSegment& s, double w, double h) {
-  double t0 = 0.0, t1 = 1.0;
-  const double du = s.u1 - s.u0, dv = s.v1 - s.v0;
-  const double p[4] = {-du, du, -dv, dv};
-  const double q[4] = {s.u0, w - s.u0, s.v0, h - s.v0};
-  for (int k = 0; k < 4; ++k) {
-    if (p[k] == 0.0) {
-      if (q[k] < 0.0) return false;
-    } else {
-      const double r = q[k] / p[k];
-      if (p[k] < 0.0) {
-        t0 = std::max(t0, r);
-      } else {
-        t1 = std::min(t1, r);
-      }
-    }
-  }
-  if (t0 > t1 || !std::isfinite(t0) || !std::isfinite(t1)) return false;
-  const double u0 = s.u0 + t0 * du, v0 = s.v0 + t0 * dv;
-  const double u1 = s.u0 + t1 * du, v1 = s.v0 + t1 * dv;
-  if (!std::isfinite(u0) || !std::isfinite(v0) || !std::isfinite(u1) || !std::isfinite(v1)) {
-    return false;  // not reached for finite grid coordinates (FarSegmentOnGrid handles others)
-  }
-  s = {std::clamp(u0, 0.0, w), std::clamp(v0, 0.0, h), std::clamp(u1, 0.0, w),
-       std::clamp(v1, 0.0, h), true};
-  return true;
-}
-
 bool Finite(const GridSegment& s) {
   return std::isfinite(s.u0) && std::isfinite(s.v0) && std::isfinite(s.u1) && std::isfinite(s.v1);
 }
 
-// The part on the grid of a segment with an end so far from the grid (in cells) that its grid
-// coordinate overflows a double: an origin near 1e308 against an arm near (0, 0), found by
-// fuzzing, turned the clip's arithmetic into inf - inf = NaN. Long double (x86-64's 80-bit
-// format) holds every such coordinate. The segment is clipped one axis at a time, each cut
-// point computed from the line's slope at a coordinate on the grid (a parametric clip would
-// lose a grid of a few cells against a segment of 1e310), and only the clipped part, which lies
-// on the grid, comes back in doubles. Returns false when no part of it lies on the grid.
-bool FarSegmentOnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                      GridSegment* out) {
-  using Real = long double;
-  const Real inv = Real{1} / grid.resolution();
-  Real u0 = (Real{a.x()} - grid.origin().x()) * inv;
-  Real v0 = (Real{a.y()} - grid.origin().y()) * inv;
-  Real u1 = (Real{b.x()} - grid.origin().x()) * inv;
-  Real v1 = (Real{b.y()} - grid.origin().y()) * inv;
+// Clips the segment (u0, v0)-(u1, v1), in cell units, to the closed grid rectangle
+// [0, width] x [0, height]. Returns false when nothing remains; cells outside the grid are free
+// here, so the clipped part is all that can enter an occupied cell. One axis at a time, each cut
+// point computed from the line's slope at a coordinate on the grid, so that a segment of 1e310
+// cells still gives the few cells of a small grid that it crosses (a parametric clip would lose
+// them in the rounding of its parameter). Real is double for coordinates of moderate size and
+// long double (x86-64's 80-bit format) for a segment whose end is so far from the grid that its
+// arithmetic would overflow a double: fuzzing found an origin near 1e308 against an arm near
+// (0, 0), where the clip computed inf - inf = NaN.
+template <typename Real>
+bool ClipToGrid(Real u0, Real v0, Real u1, Real v1, const OccupancyGrid& grid, GridSegment* out) {
   const Real w = grid.width(), h = grid.height();
   // Clips (x0, y0)-(x1, y1) to x in [0, limit], y following the line.
   auto clip_axis = [](Real& x0, Real& y0, Real& x1, Real& y1, Real limit) {
@@ -185,16 +150,35 @@ bool FarSegmentOnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const
   return Finite(*out);
 }
 
+// Grid coordinates up to this magnitude (in cells) clip in double: their differences and the
+// products of the clip stay far below the double range.
+constexpr double kDoubleClipLimit = 1e150;
+
+// The part of the segment a-b (world frame) within the closed grid rectangle, in cell units.
+bool OnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+            GridSegment* out) {
+  const GridSegment s = ToGrid(grid, a, b);
+  if (s.inside_box) {
+    *out = s;
+    return true;
+  }
+  if (std::max({std::abs(s.u0), std::abs(s.v0), std::abs(s.u1), std::abs(s.v1)}) <=
+      kDoubleClipLimit) {
+    return ClipToGrid(s.u0, s.v0, s.u1, s.v1, grid, out);
+  }
+  using Real = long double;
+  const Real inv = Real{1} / grid.resolution();
+  return ClipToGrid(
+      (Real{a.x()} - grid.origin().x()) * inv, (Real{a.y()} - grid.origin().y()) * inv,
+      (Real{b.x()} - grid.origin().x()) * inv, (Real{b.y()} - grid.origin().y()) * inv, grid, out);
+}
+
 template <typename Visit>
 bool VisitGridCells(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                     Visit&& visit) {
   if (!a.allFinite() || !b.allFinite()) return false;
-  GridSegment s = ToGrid(grid, a, b);
-  if (!Finite(s)) {
-    if (!FarSegmentOnGrid(grid, a, b, &s)) return false;
-  } else if (!s.inside_box && !ClipToBox(s, grid.width(), grid.height())) {
-    return false;
-  }
+  GridSegment s;
+  if (!OnGrid(grid, a, b, &s)) return false;
   return ForEachEnteredCell(s.u0, s.v0, s.u1, s.v1, grid.width(), grid.height(), visit);
 }
 
