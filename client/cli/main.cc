@@ -350,7 +350,7 @@ int main(int argc, char** argv) {
                       "send the grid with the request instead of by map_id");
   solve_cmd->add_option("--avoidance", solve.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember({"NONE", "A", "AB", "ABC"}));
+      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
   solve_cmd->add_option("--tolerance", solve.tolerance, "convergence tolerance (eq. 15)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -361,12 +361,12 @@ int main(int argc, char** argv) {
   solve_cmd
       ->add_option("--preset", solve.preset,
                    "search preset: fast, balanced or exact (default: the server's)")
-      ->check(CLI::IsMember({"fast", "balanced", "exact"}));
+      ->check(CLI::IsMember(densik::tools::SearchPresetNames()));
   solve_cmd
       ->add_option("--mode", solve.mode,
                    "search mode: greedy, depth-first or beam (default: "
                    "the preset's)")
-      ->check(CLI::IsMember({"greedy", "depth-first", "beam"}));
+      ->check(CLI::IsMember(densik::tools::SearchModeNames()));
   solve_cmd->add_option("--beam-width", solve.beam_width, "beam mode: chains kept per module")
       ->check(CLI::PositiveNumber);
   solve_cmd

@@ -1,26 +1,56 @@
 #include "option_names.h"
 
+#include <utility>
+
 namespace densik::tools {
 
+namespace {
+
+template <typename Value>
+using NameTable = std::initializer_list<std::pair<const char*, Value>>;
+
+const NameTable<Avoidance> kAvoidances = {{"NONE", Avoidance::kNone},
+                                          {"A", Avoidance::kA},
+                                          {"AB", Avoidance::kAB},
+                                          {"ABC", Avoidance::kABC}};
+const NameTable<v1::SearchPreset> kPresets = {{"fast", v1::SEARCH_PRESET_FAST},
+                                              {"balanced", v1::SEARCH_PRESET_BALANCED},
+                                              {"exact", v1::SEARCH_PRESET_EXACT}};
+const NameTable<v1::SearchMode> kModes = {{"greedy", v1::SEARCH_MODE_GREEDY},
+                                          {"depth-first", v1::SEARCH_MODE_DEPTH_FIRST},
+                                          {"beam", v1::SEARCH_MODE_BEAM}};
+
+template <typename Value>
+Value FromName(const NameTable<Value>& table, const std::string& name, Value otherwise) {
+  for (const auto& [n, value] : table) {
+    if (name == n) return value;
+  }
+  return otherwise;
+}
+
+template <typename Value>
+std::vector<std::string> Names(const NameTable<Value>& table) {
+  std::vector<std::string> names;
+  for (const auto& entry : table) names.emplace_back(entry.first);
+  return names;
+}
+
+}  // namespace
+
 Avoidance AvoidanceFromName(const std::string& name) {
-  if (name == "NONE") return Avoidance::kNone;
-  if (name == "A") return Avoidance::kA;
-  if (name == "AB") return Avoidance::kAB;
-  return Avoidance::kABC;
+  return FromName(kAvoidances, name, Avoidance::kABC);
 }
 
 v1::SearchPreset SearchPresetFromName(const std::string& name) {
-  if (name == "fast") return v1::SEARCH_PRESET_FAST;
-  if (name == "balanced") return v1::SEARCH_PRESET_BALANCED;
-  if (name == "exact") return v1::SEARCH_PRESET_EXACT;
-  return v1::SEARCH_PRESET_UNSPECIFIED;
+  return FromName(kPresets, name, v1::SEARCH_PRESET_UNSPECIFIED);
 }
 
 v1::SearchMode SearchModeFromName(const std::string& name) {
-  if (name == "greedy") return v1::SEARCH_MODE_GREEDY;
-  if (name == "depth-first") return v1::SEARCH_MODE_DEPTH_FIRST;
-  if (name == "beam") return v1::SEARCH_MODE_BEAM;
-  return v1::SEARCH_MODE_UNSPECIFIED;
+  return FromName(kModes, name, v1::SEARCH_MODE_UNSPECIFIED);
 }
+
+std::vector<std::string> AvoidanceNames() { return Names(kAvoidances); }
+std::vector<std::string> SearchPresetNames() { return Names(kPresets); }
+std::vector<std::string> SearchModeNames() { return Names(kModes); }
 
 }  // namespace densik::tools

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "densik/sectors.h"
 #include "densik/v1/inverse_kinematics.pb.h"
@@ -17,5 +18,11 @@ v1::SearchPreset SearchPresetFromName(const std::string& name);
 /// greedy, depth-first or beam; any other name (the empty one: the preset's) is
 /// SEARCH_MODE_UNSPECIFIED.
 v1::SearchMode SearchModeFromName(const std::string& name);
+
+/// The names each of the functions above maps, in the order of their values (for the flags'
+/// CLI::IsMember checks and their help).
+std::vector<std::string> AvoidanceNames();
+std::vector<std::string> SearchPresetNames();
+std::vector<std::string> SearchModeNames();
 
 }  // namespace densik::tools

@@ -608,10 +608,14 @@ int main(int argc, char** argv) {
                  "search preset of every solve: fast (the paper's greedy pass), balanced, exact "
                  "or server (the server's default)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"fast", "balanced", "exact", "server"}));
+      ->check(CLI::IsMember([] {
+        std::vector<std::string> names = densik::tools::SearchPresetNames();
+        names.push_back("server");
+        return names;
+      }()));
   app.add_option("--avoidance", config.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember({"NONE", "A", "AB", "ABC"}));
+      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
   app.add_option("--timeout", config.timeout_s, "deadline of each call, seconds")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

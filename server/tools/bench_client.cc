@@ -25,6 +25,7 @@
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
 #include "densik/v1/wire_enums.h"
+#include "option_names.h"
 #include "tls_flags.h"
 
 namespace {
@@ -39,13 +40,6 @@ struct Variant {
   std::string name;
   densik::Avoidance core;  // sent as densik::wire::ToWire(core)
   bool uses_obstacles;     // NONE is the paper's obstacle-free row, as in densik-sim
-};
-
-const Variant kVariants[] = {
-    {"NONE", densik::Avoidance::kNone, false},
-    {"A", densik::Avoidance::kA, true},
-    {"AB", densik::Avoidance::kAB, true},
-    {"ABC", densik::Avoidance::kABC, true},
 };
 
 double Percentile(std::vector<double> v, double q) {
@@ -109,6 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--targets", targets_file, "targets CSV (x,y,theta)")->required();
   app.add_option("--variants", variant_names, "NONE,A,AB,ABC")
       ->delimiter(',')
+      ->check(CLI::IsMember(densik::tools::AvoidanceNames()))
       ->capture_default_str();
   app.add_option("--limit", limit, "at most this many targets per map (0: all)");
   app.add_flag("--verify", verify,
@@ -120,13 +115,8 @@ int main(int argc, char** argv) {
 
   std::vector<Variant> variants;
   for (const std::string& name : variant_names) {
-    auto it = std::find_if(std::begin(kVariants), std::end(kVariants),
-                           [&](const Variant& v) { return v.name == name; });
-    if (it == std::end(kVariants)) {
-      std::fprintf(stderr, "densik-bench-client: unknown variant %s\n", name.c_str());
-      return 2;
-    }
-    variants.push_back(*it);
+    const densik::Avoidance avoidance = densik::tools::AvoidanceFromName(name);
+    variants.push_back({name, avoidance, avoidance != densik::Avoidance::kNone});
   }
 
   std::vector<densik::OccupancyGrid> maps;

@@ -1,7 +1,9 @@
 // densik-cli and densik-loadtest: usage errors and an unreachable server, without a server.
 #include <gtest/gtest.h>
 
+#include <set>
 #include <string>
+#include <vector>
 
 #include "option_names.h"
 #include "run_command.h"
@@ -15,6 +17,24 @@ const std::string kCli = DENSIK_CLI;
 const std::string kLoadtest = DENSIK_LOADTEST;
 
 // The flag names both tools accept (CLI11 checks a flag against them before these run).
+// The lists the flags check against are the names the functions map, each to its own value.
+TEST(OptionNames, TheFlagsListsAreTheMappedNames) {
+  EXPECT_EQ(tools::AvoidanceNames(), (std::vector<std::string>{"NONE", "A", "AB", "ABC"}));
+  EXPECT_EQ(tools::SearchPresetNames(), (std::vector<std::string>{"fast", "balanced", "exact"}));
+  EXPECT_EQ(tools::SearchModeNames(), (std::vector<std::string>{"greedy", "depth-first", "beam"}));
+  std::set<int> avoidances, presets, modes;
+  for (const std::string& n : tools::AvoidanceNames()) {
+    avoidances.insert(static_cast<int>(tools::AvoidanceFromName(n)));
+  }
+  for (const std::string& n : tools::SearchPresetNames()) {
+    presets.insert(tools::SearchPresetFromName(n));
+  }
+  for (const std::string& n : tools::SearchModeNames()) modes.insert(tools::SearchModeFromName(n));
+  EXPECT_EQ(avoidances.size(), 4u);
+  EXPECT_EQ(presets.size(), 3u);
+  EXPECT_EQ(modes.size(), 3u);
+}
+
 TEST(OptionNames, EachFlagNameMapsToItsValue) {
   EXPECT_EQ(tools::AvoidanceFromName("NONE"), Avoidance::kNone);
   EXPECT_EQ(tools::AvoidanceFromName("A"), Avoidance::kA);
