@@ -2,6 +2,7 @@
 // density build. Data: the benchmark copy in tests/data/bench (DENSIK_BENCH_DATA_DIR).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <vector>
@@ -64,6 +65,31 @@ void BM_SolveCached(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(f.solver.Solve(f.targets[4000], field, options));
 }
 BENCHMARK(BM_SolveCached)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+// Greedy ABC solves with state.range(0) KiB of other memory written before each: the served
+// solve's situation, where gRPC's work between two calls empties the caches. Only the solve is
+// timed (manual time: PauseTiming costs microseconds itself).
+void BM_SolveAfterEviction(benchmark::State& state) {
+  const Fixture& f = Shared();
+  std::vector<char> other(static_cast<size_t>(state.range(0)) * 1024 + 64);
+  size_t i = 0;
+  for (auto _ : state) {
+    std::fill(other.begin(), other.end(), static_cast<char>(i));
+    benchmark::ClobberMemory();
+    const auto start = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(f.solver.Solve(f.targets[i], &f.field, {}));
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    i = (i + 7) % f.targets.size();
+  }
+}
+BENCHMARK(BM_SolveAfterEviction)
+    ->Arg(0)
+    ->Arg(1024)
+    ->Arg(4096)
+    ->Arg(32768)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_DensityBuild(benchmark::State& state) {
   const densik::Manipulator manipulator =
