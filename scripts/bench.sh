@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the figures of docs/BENCHMARKS.md: the paper experiment (Table 1), the search
-# modes, the scaling with the number of modules, and the micro-benchmarks. Results go to build/bench/.
+# modes, the scaling with the number of modules, and the micro-benchmarks (the service's load
+# tests: scripts/loadbench.sh). Results go to build/bench/.
 # Usage: scripts/bench.sh [--quick]   (--quick: one map and 1,000 targets per map)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +10,8 @@ BUILD_DIR=${BUILD_DIR:-build/release}
 OUT=build/bench
 mkdir -p "$OUT"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_BUILD_TESTS=OFF > /dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target densik-sim densik-microbench
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target densik-sim densik-microbench \
+  densik-wirebench
 
 SIM="$BUILD_DIR/benchmarks/densik-sim"
 MAPS=(tests/data/bench/map_100{0,1,2,3,4}.yaml)
@@ -34,4 +36,9 @@ done
 echo "== Micro-benchmarks"
 "$BUILD_DIR/benchmarks/densik-microbench" --benchmark_repetitions=5 \
   --benchmark_report_aggregates_only=true --benchmark_out="$OUT/microbench.json" \
+  --benchmark_out_format=json
+
+echo "== A Solve answer's encoding and decoding (densik-wirebench)"
+"$BUILD_DIR/benchmarks/densik-wirebench" --benchmark_repetitions=5 \
+  --benchmark_report_aggregates_only=true --benchmark_out="$OUT/wirebench.json" \
   --benchmark_out_format=json
