@@ -314,7 +314,10 @@ std::string TradeoffSvg(const std::vector<VariantReport>& reports, const std::st
     for (bool moved = true; moved;) {
       moved = false;
       for (const Box& b : placed) {
-        if (label_x < b.x1 && b.x0 < label_x + label_w && std::abs(label_y - b.y) < 13) {
+        // Only a move down counts: in floating point (b.y + 13) - b.y can round below 13, and
+        // a label already at b.y + 13 would then be "moved" onto itself forever.
+        if (label_x < b.x1 && b.x0 < label_x + label_w && std::abs(label_y - b.y) < 13 &&
+            b.y + 13 > label_y) {
           label_y = b.y + 13;
           moved = true;
         }

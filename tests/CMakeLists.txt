@@ -26,3 +26,16 @@ if(DENSIK_BUILD_SERVER)
   add_subdirectory(security)
   add_subdirectory(reliability)
 endif()
+
+# densik-sim end to end on a slice of the benchmark, every variant, with the JSON report and the
+# trade-off plot (whose label placement once looped forever on a rounding: a hang fails the
+# timeout).
+if(TARGET densik-sim)
+  add_test(NAME densik_sim.every_variant_with_plot
+           COMMAND densik-sim --maps ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/map_1000.yaml
+                   --targets ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/targets.csv --limit 300
+                   --variants all --time-budget-ms 20
+                   --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.json
+                   --plot ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.svg)
+  set_tests_properties(densik_sim.every_variant_with_plot PROPERTIES TIMEOUT 120)
+endif()
