@@ -308,6 +308,52 @@ TEST(SectorGeometryEdgeTest, ArmsAreRoundedToWholeCells) {
                std::invalid_argument);
 }
 
+// Count answers a candidate whose sectors lie in free space from the distance map without
+// reading its cells. One occupied cell, frames all around it at every distance up to beyond
+// the sectors' reach: each count is the reference's, zero and non-zero alike, for every
+// variant and both kinds of outside.
+TEST(SectorGeometryEdgeTest, CountsNearALoneOccupiedCellMatchTheReference) {
+  const Manipulator arm = MakePaperManipulator(kModules);
+  for (const bool outside_occupied : {false, true}) {
+    SCOPED_TRACE(outside_occupied ? "outside occupied" : "outside free");
+    std::vector<uint8_t> cells(100 * 100, 0);
+    cells[50 * 100 + 50] = 1;  // the cell [5, 5.1) x [5, 5.1)
+    const OccupancyGrid grid(Eigen::Vector2d(0, 0), 0.1, 100, 100, cells, outside_occupied);
+    const ReferenceGrid reference = ReferenceOf(grid);
+    const ObstacleField field(arm, grid);
+    auto occupied = [&](const std::vector<Eigen::Vector2i>& sector) {
+      int n = 0;
+      for (const Eigen::Vector2i& c : sector) n += reference.Occupied(c.x(), c.y());
+      return n;
+    };
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    int zero = 0, nonzero = 0;
+    for (int trial = 0; trial < 6000; ++trial) {
+      const double angle = 2.0 * test::kPi * unit(rng);
+      const double distance = 4.5 * unit(rng);
+      const Pose2 frame(5.05 + distance * std::cos(angle), 5.05 + distance * std::sin(angle),
+                        -test::kPi + 2.0 * test::kPi * unit(rng));
+      const int module = trial % kModules;
+      const int state = (trial / 3) % 5;
+      const SectorCells sectors = field.Cells(module, state, frame);
+      const int a = occupied(sectors.a), b = occupied(sectors.b), c = occupied(sectors.c);
+      const SectorCounts abc = field.Count(module, state, frame, Avoidance::kABC);
+      const SectorCounts ab = field.Count(module, state, frame, Avoidance::kAB);
+      const SectorCounts only_a = field.Count(module, state, frame, Avoidance::kA);
+      ASSERT_EQ(abc.a, a) << "trial " << trial;
+      ASSERT_EQ(abc.b, b) << "trial " << trial;
+      ASSERT_EQ(abc.c, c) << "trial " << trial;
+      ASSERT_EQ(ab.a, a) << "trial " << trial;
+      ASSERT_EQ(ab.b, b) << "trial " << trial;
+      ASSERT_EQ(only_a.a, a) << "trial " << trial;
+      (a + b + c > 0 ? nonzero : zero) += 1;
+    }
+    EXPECT_GT(zero, 1000);
+    EXPECT_GT(nonzero, 100);
+  }
+}
+
 TEST(SectorGeometryEdgeTest, EmptyGridHasNoObstacles) {
   const Manipulator arm = MakePaperManipulator(kModules);
   const ObstacleField field(arm, OccupancyGrid());

@@ -111,6 +111,12 @@ class ObstacleField {
     std::vector<Eigen::Vector2d> body;
     Eigen::Vector2d body_centre = Eigen::Vector2d::Zero();  // bounding-circle centre, local
     double body_radius_cells = 0.0;
+    // Per variant (A, AB, ABC): a circle holding every cell the variant's sectors read, as a
+    // centre (local) and a radius in cells that includes the crosses' arms, so that a Count
+    // far from every occupied cell is answered by one read of the distance map.
+    Eigen::Vector2d sectors_centre[3] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                         Eigen::Vector2d::Zero()};
+    double sectors_radius_cells[3] = {0.0, 0.0, 0.0};
     // Ranges of this state's A, B and C points in ModuleData::x / y.
     uint32_t a_begin = 0, b_begin = 0, c_begin = 0, c_end = 0;
   };
@@ -123,6 +129,7 @@ class ObstacleField {
   };
 
   CountGrid MakeCountGrid(int arm) const;
+  void SetSectorCircles(StateData& data) const;
   void MakeClearance();
   // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
   bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
