@@ -154,10 +154,10 @@ bool ClipToGrid(Real u0, Real v0, Real u1, Real v1, const OccupancyGrid& grid, G
 // products of the clip stay far below the double range.
 constexpr double kDoubleClipLimit = 1e150;
 
-// The part of the segment a-b (world frame) within the closed grid rectangle, in cell units.
+// The part of the segment a-b (world frame), `s` in cell units (ToGrid), within the closed grid
+// rectangle.
 bool OnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-            GridSegment* out) {
-  const GridSegment s = ToGrid(grid, a, b);
+            const GridSegment& s, GridSegment* out) {
   if (s.inside_box) {
     *out = s;
     return true;
@@ -173,13 +173,14 @@ bool OnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Ve
       (Real{b.x()} - grid.origin().x()) * inv, (Real{b.y()} - grid.origin().y()) * inv, grid, out);
 }
 
+// `s` is the segment a-b in cell units (ToGrid).
 template <typename Visit>
 bool VisitGridCells(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                    Visit&& visit) {
+                    const GridSegment& s, Visit&& visit) {
   if (!a.allFinite() || !b.allFinite()) return false;
-  GridSegment s;
-  if (!OnGrid(grid, a, b, &s)) return false;
-  return ForEachEnteredCell(s.u0, s.v0, s.u1, s.v1, grid.width(), grid.height(), visit);
+  GridSegment on;
+  if (!OnGrid(grid, a, b, s, &on)) return false;
+  return ForEachEnteredCell(on.u0, on.v0, on.u1, on.v1, grid.width(), grid.height(), visit);
 }
 
 }  // namespace
@@ -187,7 +188,7 @@ bool VisitGridCells(const OccupancyGrid& grid, const Eigen::Vector2d& a, const E
 std::vector<Eigen::Vector2i> SegmentCells(const OccupancyGrid& grid, const Eigen::Vector2d& a,
                                           const Eigen::Vector2d& b) {
   std::vector<Eigen::Vector2i> cells;
-  VisitGridCells(grid, a, b, [&](int ix, int iy) {
+  VisitGridCells(grid, a, b, ToGrid(grid, a, b), [&](int ix, int iy) {
     cells.emplace_back(ix, iy);
     return false;
   });
@@ -196,13 +197,14 @@ std::vector<Eigen::Vector2i> SegmentCells(const OccupancyGrid& grid, const Eigen
 
 bool SegmentCollides(const OccupancyGrid& grid, const Eigen::Vector2d& a,
                      const Eigen::Vector2d& b) {
-  if (grid.outside_occupied() && !ToGrid(grid, a, b).inside_box) {
+  const GridSegment s = ToGrid(grid, a, b);
+  if (grid.outside_occupied() && !s.inside_box) {
     // Part of the segment lies strictly outside the closed grid rectangle, in occupied space.
     // (A segment running along the rectangle's boundary stays inside the closed rectangle and
     // only touches the outside cells' edges: it is traced like any other.)
     return true;
   }
-  return VisitGridCells(grid, a, b, [&](int ix, int iy) { return grid.Occupied(ix, iy); });
+  return VisitGridCells(grid, a, b, s, [&](int ix, int iy) { return grid.Occupied(ix, iy); });
 }
 
 bool BodyCollides(const OccupancyGrid& grid, const Pose2& frame,
