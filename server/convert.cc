@@ -261,12 +261,13 @@ void FromPose(const Pose2& pose, v1::Pose2D* out) {
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out) {
   out->mutable_states()->Assign(solution.states.begin(), solution.states.end());
   google::protobuf::RepeatedField<double>& frames = *out->mutable_frames();
-  frames.Resize(3 * static_cast<int>(solution.frames.size()), 0.0);
-  double* packed = frames.mutable_data();
+  // Reserved, then appended: no zero fill of values written right after.
+  frames.Clear();
+  frames.Reserve(3 * static_cast<int>(solution.frames.size()));
   for (const Pose2& frame : solution.frames) {
-    *packed++ = frame.x();
-    *packed++ = frame.y();
-    *packed++ = frame.theta();
+    frames.AddAlreadyReserved(frame.x());
+    frames.AddAlreadyReserved(frame.y());
+    frames.AddAlreadyReserved(frame.theta());
   }
   FromPose(solution.end_effector, out->mutable_end_effector());
   out->set_error(solution.error);
