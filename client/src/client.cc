@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
 #include <random>
 #include <thread>
 #include <utility>
@@ -114,13 +116,59 @@ bool NeedsMap(const grpc::Status& status, const Request& request) {
          !status.error_message().starts_with("manipulator");
 }
 
+}  // namespace
+
+namespace detail {
+
+// The asynchronous calls of one Client that have started and whose state is not yet freed.
+class OutstandingCalls {
+ public:
+  // Counts one call for as long as it lives.
+  class Token {
+   public:
+    explicit Token(OutstandingCalls& owner) : owner_(owner) { owner_.Add(); }
+    ~Token() { owner_.Remove(); }
+    Token(const Token&) = delete;
+    Token& operator=(const Token&) = delete;
+
+   private:
+    OutstandingCalls& owner_;
+  };
+
+  void WaitForNone() {
+    std::unique_lock lock(mutex_);
+    none_.wait(lock, [this] { return count_ == 0; });
+  }
+
+ private:
+  void Add() {
+    std::lock_guard lock(mutex_);
+    ++count_;
+  }
+  void Remove() {
+    // Notified under the lock: the waiter (~Client) destroys this object once it sees zero.
+    std::lock_guard lock(mutex_);
+    if (--count_ == 0) none_.notify_all();
+  }
+
+  std::mutex mutex_;
+  std::condition_variable none_;
+  int64_t count_ = 0;
+};
+
+}  // namespace detail
+
+namespace {
+
 // What the asynchronous calls share: the answer on a protobuf arena, and the retry of a call
 // that failed UNAVAILABLE within its deadline, started again by an alarm. `Derived` has a
 // public Start() that (re)issues the RPC into response().
 template <typename Derived, typename Response>
 class ArenaRetryCall : public std::enable_shared_from_this<Derived> {
  protected:
-  ArenaRetryCall(const RetryPolicy& policy, Deadline deadline) : retry_(policy, deadline) {}
+  ArenaRetryCall(detail::OutstandingCalls& outstanding, const RetryPolicy& policy,
+                 Deadline deadline)
+      : counted_(outstanding), retry_(policy, deadline) {}
 
   // true when `status` is to be retried: then the alarm calls Start() at the policy's time.
   bool RetryLater(const grpc::Status& status) {
@@ -139,6 +187,8 @@ class ArenaRetryCall : public std::enable_shared_from_this<Derived> {
   Response& response() { return response_; }
 
  private:
+  // First, so destroyed last: the call is counted until all of its state is freed.
+  detail::OutstandingCalls::Token counted_;
   UntilDeadline retry_;
   std::unique_ptr<grpc::Alarm> alarm_;
   google::protobuf::Arena arena_{ResponseArenaOptions()};
@@ -155,10 +205,10 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
  public:
   using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
 
-  MapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
-          const ClientOptions& options, ObstacleMap map, Deadline deadline, Request request,
-          Issue issue, Done done)
-      : Base(options.retry, deadline),
+  MapCall(detail::OutstandingCalls& outstanding, v1::InverseKinematics::Stub& stub,
+          v1::InverseKinematics::Stub& upload_stub, const ClientOptions& options, ObstacleMap map,
+          Deadline deadline, Request request, Issue issue, Done done)
+      : Base(outstanding, options.retry, deadline),
         stub_(stub),
         upload_stub_(upload_stub),
         wait_for_ready_(options.wait_for_ready),
@@ -231,12 +281,13 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
 };
 
 template <typename Request, typename Response, typename Issue>
-void StartMapCall(v1::InverseKinematics::Stub& stub, v1::InverseKinematics::Stub& upload_stub,
-                  const ClientOptions& options, const ObstacleMap& map, Deadline deadline,
-                  Request request, Issue issue,
+void StartMapCall(detail::OutstandingCalls& outstanding, v1::InverseKinematics::Stub& stub,
+                  v1::InverseKinematics::Stub& upload_stub, const ClientOptions& options,
+                  const ObstacleMap& map, Deadline deadline, Request request, Issue issue,
                   typename MapCall<Request, Response, Issue>::Done done) {
-  std::make_shared<MapCall<Request, Response, Issue>>(stub, upload_stub, options, map, deadline,
-                                                      std::move(request), issue, std::move(done))
+  std::make_shared<MapCall<Request, Response, Issue>>(outstanding, stub, upload_stub, options, map,
+                                                      deadline, std::move(request), issue,
+                                                      std::move(done))
       ->Start();
 }
 
@@ -251,9 +302,9 @@ class RetryingCall : public ArenaRetryCall<RetryingCall<Request, Response>, Resp
                                    std::function<void(grpc::Status)>)>;
   using Done = std::function<void(grpc::Status, const Response&)>;
 
-  RetryingCall(const ClientOptions& options, Deadline deadline,
-               std::shared_ptr<const Request> request, Issue issue, Done done)
-      : Base(options.retry, deadline),
+  RetryingCall(detail::OutstandingCalls& outstanding, const ClientOptions& options,
+               Deadline deadline, std::shared_ptr<const Request> request, Issue issue, Done done)
+      : Base(outstanding, options.retry, deadline),
         wait_for_ready_(options.wait_for_ready),
         deadline_(deadline),
         request_(std::move(request)),
@@ -284,12 +335,12 @@ class RetryingCall : public ArenaRetryCall<RetryingCall<Request, Response>, Resp
 };
 
 template <typename Request, typename Response>
-void StartRetryingCall(const ClientOptions& options, Deadline deadline,
-                       std::shared_ptr<const Request> request,
+void StartRetryingCall(detail::OutstandingCalls& outstanding, const ClientOptions& options,
+                       Deadline deadline, std::shared_ptr<const Request> request,
                        typename RetryingCall<Request, Response>::Issue issue,
                        typename RetryingCall<Request, Response>::Done done) {
-  std::make_shared<RetryingCall<Request, Response>>(options, deadline, std::move(request),
-                                                    std::move(issue), std::move(done))
+  std::make_shared<RetryingCall<Request, Response>>(
+      outstanding, options, deadline, std::move(request), std::move(issue), std::move(done))
       ->Start();
 }
 
@@ -496,9 +547,10 @@ Client::Client(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
       channel_(std::move(channel)),
       stub_(v1::InverseKinematics::NewStub(channel_)),
       upload_stub_(v1::InverseKinematics::NewStub(channel_)),
-      health_(std::make_unique<HealthStub>(channel_)) {}
+      health_(std::make_unique<HealthStub>(channel_)),
+      outstanding_(std::make_unique<detail::OutstandingCalls>()) {}
 
-Client::~Client() = default;
+Client::~Client() { outstanding_->WaitForNone(); }
 
 Deadline Client::Resolve(std::optional<Deadline> deadline) const {
   return deadline ? *deadline : std::chrono::system_clock::now() + options_.timeout;
@@ -675,7 +727,7 @@ void Client::SolveAsync(const Pose2& target, const ObstacleMap& map, const Solve
     async->Solve(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveRequest, v1::SolveResponse>(
-      *stub_, *upload_stub_, options_, map, Resolve(deadline),
+      *outstanding_, *stub_, *upload_stub_, options_, map, Resolve(deadline),
       MakeSolveRequest(target, map, settings), issue,
       [done = std::move(done)](grpc::Status status, v1::SolveResponse& response, bool uploaded) {
         SolveResult result = ToSolveResult(std::move(status), response);
@@ -704,7 +756,7 @@ void Client::SolveBatchAsync(std::span<const Pose2> targets, const ObstacleMap& 
     async->SolveBatch(context, request, response, std::move(on_done));
   };
   StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      *stub_, *upload_stub_, options_, map, Resolve(deadline),
+      *outstanding_, *stub_, *upload_stub_, options_, map, Resolve(deadline),
       MakeSolveBatchRequest(targets, map, settings), issue,
       [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
                                bool uploaded) {
@@ -730,7 +782,7 @@ void Client::SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
                         std::function<void(grpc::Status, const v1::SolveResponse&)> done,
                         std::optional<Deadline> deadline) {
   StartRetryingCall<v1::SolveRequest, v1::SolveResponse>(
-      options_, Resolve(deadline), std::move(request),
+      *outstanding_, options_, Resolve(deadline), std::move(request),
       [this](grpc::ClientContext* context, const v1::SolveRequest* r, v1::SolveResponse* out,
              std::function<void(grpc::Status)> on_done) {
         stub_->async()->Solve(context, r, out, std::move(on_done));
@@ -742,7 +794,7 @@ void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> reques
                              std::function<void(grpc::Status, const v1::SolveBatchResponse&)> done,
                              std::optional<Deadline> deadline) {
   StartRetryingCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      options_, Resolve(deadline), std::move(request),
+      *outstanding_, options_, Resolve(deadline), std::move(request),
       [this](grpc::ClientContext* context, const v1::SolveBatchRequest* r,
              v1::SolveBatchResponse* out, std::function<void(grpc::Status)> on_done) {
         stub_->async()->SolveBatch(context, r, out, std::move(on_done));
@@ -752,7 +804,7 @@ void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> reques
 
 void Client::PingAsync(std::function<void(grpc::Status)> done, std::optional<Deadline> deadline) {
   StartRetryingCall<v1::PingRequest, v1::PingResponse>(
-      options_, Resolve(deadline), std::make_shared<const v1::PingRequest>(),
+      *outstanding_, options_, Resolve(deadline), std::make_shared<const v1::PingRequest>(),
       [this](grpc::ClientContext* context, const v1::PingRequest* r, v1::PingResponse* out,
              std::function<void(grpc::Status)> on_done) {
         stub_->async()->Ping(context, r, out, std::move(on_done));

@@ -4,6 +4,7 @@
 // accumulated here with plain cos/sin, must give the returned frames and end pose.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <future>
 #include <thread>
@@ -272,6 +273,41 @@ TEST(ClientRetry, CallSucceedsAcrossAServerRestartOnTheSamePort) {
   restart.join();
   ExpectConsistent(r, kTarget);
   EXPECT_GE(waited, 250ms) << "answered before the server was back: no retry happened";
+}
+
+// Destroying a Client waits for the asynchronous calls it started: every callback has run when
+// the destructor returns, including that of a call waiting on its retry alarm (whose retry uses
+// the client's stub), so no call's state outlives the channel.
+TEST(ClientLifetime, DestructionWaitsForTheAsynchronousCalls) {
+  TestServer server;
+  std::atomic<int> finished{0};
+  constexpr int kEach = 24;
+  {
+    Client client(server.address());
+    const std::vector<Pose2> targets(50, kTarget);
+    for (int k = 0; k < kEach; ++k) {
+      client.PingAsync([&](grpc::Status) { finished.fetch_add(1); });
+      client.SolveAsync(kTarget, {}, {}, [&](SolveResult) { finished.fetch_add(1); });
+      client.SolveBatchAsync(targets, {}, {}, [&](BatchResult) { finished.fetch_add(1); });
+    }
+  }
+  EXPECT_EQ(finished.load(), 3 * kEach);
+
+  // No server on this port: the call is retried on an alarm until its deadline.
+  const int port = server.port();
+  server.Stop();
+  ClientOptions options;
+  options.retry.initial_backoff = 100ms;
+  options.retry.max_backoff = 200ms;
+  std::atomic<bool> answered{false};
+  const auto start = std::chrono::steady_clock::now();
+  {
+    Client client("127.0.0.1:" + std::to_string(port), options);
+    client.PingAsync([&](grpc::Status s) { answered.store(!s.ok()); },
+                     std::chrono::system_clock::now() + 1s);
+  }
+  EXPECT_TRUE(answered.load());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 10s);
 }
 
 TEST(ClientRetry, WithoutRetriesAServerDownIsUnavailable) {

@@ -261,6 +261,9 @@ const char* OutcomeName(v1::Outcome outcome);
 const char* StatusCodeName(grpc::StatusCode code);
 
 class SolveSession;
+namespace detail {
+class OutstandingCalls;
+}
 
 /// The client. See the file comment.
 class Client {
@@ -270,6 +273,9 @@ class Client {
   /// Over an existing channel (its service config and credentials are the caller's: make it
   /// with CreateChannel for TLS; options.tls is not used).
   explicit Client(std::shared_ptr<grpc::Channel> channel, ClientOptions options = {});
+  /// Waits until every asynchronous call this client started has finished: its callback has
+  /// run and its state (context, retry alarm) is freed, so that none outlives the channel and
+  /// stubs it uses. Not to be called from one of those callbacks.
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -371,6 +377,8 @@ class Client {
   std::unique_ptr<v1::InverseKinematics::Stub> upload_stub_;
   struct HealthStub;
   std::unique_ptr<HealthStub> health_;
+  // The asynchronous calls in flight; the destructor waits for none.
+  std::unique_ptr<detail::OutstandingCalls> outstanding_;
 };
 
 /// A SolveStream session: one response per target, in order. For one thread at a time.
