@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <utility>
 
@@ -50,6 +51,37 @@ std::vector<Eigen::Vector2d> SampleBody(const std::vector<Eigen::Vector2d>& body
   return samples;
 }
 
+// Points (length units) and a margin in cells added to their distance from a circle's centre.
+using PointGroup = std::pair<const std::vector<Eigen::Vector2d>*, int>;
+
+struct CellCircle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // length units
+  double radius_cells = 0.0;
+};
+
+// A circle holding every point of the groups, each grown by its group's margin: centred on
+// their bounding box (the origin when there is no point), radius in map cells.
+CellCircle BoundingCircle(std::span<const PointGroup> groups, double inv_resolution) {
+  bool any = false;
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+  for (const auto& [points, margin] : groups) {
+    for (const Eigen::Vector2d& q : *points) {
+      lo = any ? lo.cwiseMin(q) : q;
+      hi = any ? hi.cwiseMax(q) : q;
+      any = true;
+    }
+  }
+  CellCircle circle;
+  circle.centre = 0.5 * (lo + hi);
+  for (const auto& [points, margin] : groups) {
+    for (const Eigen::Vector2d& q : *points) {
+      circle.radius_cells =
+          std::max(circle.radius_cells, (q - circle.centre).norm() * inv_resolution + margin);
+    }
+  }
+  return circle;
+}
+
 }  // namespace
 
 ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
@@ -93,18 +125,10 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
           }
         }
       }
-      if (!state.body.empty()) {
-        Eigen::Vector2d lo = state.body.front(), hi = state.body.front();
-        for (const Eigen::Vector2d& q : state.body) {
-          lo = lo.cwiseMin(q);
-          hi = hi.cwiseMax(q);
-        }
-        data.body_centre = 0.5 * (lo + hi);
-        for (const Eigen::Vector2d& q : state.body) {
-          data.body_radius_cells = std::max(data.body_radius_cells, (q - data.body_centre).norm());
-        }
-        data.body_radius_cells *= inv_resolution_;
-      }
+      const PointGroup body[] = {{&state.body, 0}};
+      const CellCircle body_circle = BoundingCircle(body, inv_resolution_);
+      data.body_centre = body_circle.centre;
+      data.body_radius_cells = body_circle.radius_cells;
       SetSectorCircles(data);
       module.states.push_back(std::move(data));
     }
@@ -124,29 +148,15 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
 void ObstacleField::SetSectorCircles(StateData& data) const {
   // Variant v reads the A points' cells, then (v >= 1) the crosses of b_arm_cells_ around the
   // B points, then (v >= 2) those of c_arm_cells_ around the C points.
-  const std::vector<Eigen::Vector2d>* sectors[3] = {&data.points.a, &data.points.b, &data.points.c};
-  const int arms[3] = {0, b_arm_cells_, c_arm_cells_};
-  for (int v = 0; v < 3; ++v) {
-    bool any = false;
-    Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
-    for (int k = 0; k <= v; ++k) {
-      for (const Eigen::Vector2d& q : *sectors[k]) {
-        lo = any ? lo.cwiseMin(q) : q;
-        hi = any ? hi.cwiseMax(q) : q;
-        any = true;
-      }
-    }
-    const Eigen::Vector2d centre = 0.5 * (lo + hi);
-    double radius = 0.0;
-    for (int k = 0; k <= v; ++k) {
-      for (const Eigen::Vector2d& q : *sectors[k]) {
-        radius = std::max(radius, (q - centre).norm() * inv_resolution_ + arms[k]);
-      }
-    }
-    data.sectors_centre[v] = centre;
+  const PointGroup sectors[3] = {
+      {&data.points.a, 0}, {&data.points.b, b_arm_cells_}, {&data.points.c, c_arm_cells_}};
+  for (size_t v = 0; v < 3; ++v) {
+    const CellCircle circle =
+        BoundingCircle(std::span<const PointGroup>(sectors, v + 1), inv_resolution_);
+    data.sectors_centre[v] = circle.centre;
     // The margin covers the rounding of the points' transform in Count: a point a hair past
     // a cell boundary is in the next cell.
-    data.sectors_radius_cells[v] = radius + 1e-6;
+    data.sectors_radius_cells[v] = circle.radius_cells + 1e-6;
   }
 }
 
