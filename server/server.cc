@@ -5,6 +5,7 @@
 #include <grpcpp/impl/server_builder_option.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <charconv>
 #include <stdexcept>
 #include <thread>
@@ -228,12 +229,17 @@ void Server::Shutdown(std::chrono::milliseconds drain) {
            std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    // A short grace for calls that arrive in between: they are refused with UNAVAILABLE
-    // rather than cancelled. Idle connections hold gRPC's shutdown up for this long at most.
-    const auto grace = std::min<std::chrono::steady_clock::duration>(
-        std::chrono::milliseconds(200),
-        std::max<std::chrono::steady_clock::duration>(deadline - std::chrono::steady_clock::now(),
-                                                      std::chrono::steady_clock::duration(0)));
+    // A short grace for calls that arrive in between, refused with UNAVAILABLE rather than
+    // cancelled, and for unary answers handed to gRPC but not yet sent (a unary call stops
+    // counting when its answer is handed over). At least 10 ms of it even when the drain's
+    // deadline has passed, unless there was no drain. Idle connections hold gRPC's shutdown up
+    // for this long at most.
+    using Duration = std::chrono::steady_clock::duration;
+    const Duration grace =
+        drain.count() > 0
+            ? std::clamp<Duration>(deadline - std::chrono::steady_clock::now(),
+                                   std::chrono::milliseconds(10), std::chrono::milliseconds(200))
+            : Duration(0);
     grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
     grpc_server_->Wait();
   }

@@ -146,19 +146,18 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   v1::SolveResponse response_;
 };
 
-// A unary call's reactor that counts the call in flight until gRPC is done with it (the
-// response sent), so that a drain waiting for no call in flight never cuts a response off.
-class UnaryReactor final : public grpc::ServerUnaryReactor {
- public:
-  explicit UnaryReactor(ServiceMetrics& metrics) : metrics_(metrics) {}
-  void OnDone() override {
-    metrics_.CallEnded();
-    delete this;
-  }
-
- private:
-  ServiceMetrics& metrics_;
-};
+// Finishes a unary call on gRPC's default reactor and ends its count in flight. A reactor of
+// our own would have gRPC run its OnDone on an executor thread: one thread hand-off per call,
+// about 10 us of CPU and a fifth of Ping's latency on the two-core benchmark host
+// (docs/BENCHMARKS.md section 4). The count ends once the answer is handed to gRPC, before it
+// is on the wire; Server::Shutdown's grace period lets such answers go out.
+grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* context, ServiceMetrics& metrics,
+                                const grpc::Status& status) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(status);
+  metrics.CallEnded();
+  return reactor;
+}
 
 // A stream refused at its start.
 class RejectedStream final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
@@ -213,8 +212,9 @@ void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::ti
 grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Clock::time_point start,
                                              const std::string& peer) {
   // Counted before the check: a drain that has seen no call in flight cannot miss one.
-  // A refused call stays counted until its UNAVAILABLE has been sent (the reactors' OnDone),
-  // so that stopping gRPC does not turn it into CANCELLED, which clients do not retry.
+  // A refused call stays counted until its UNAVAILABLE is handed to gRPC, and the shutdown's
+  // grace period lets it go out, so that stopping gRPC does not turn it into CANCELLED, which
+  // clients do not retry.
   metrics_.CallStarted();
   if (!draining_.load()) return grpc::Status::OK;
   const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
@@ -222,19 +222,16 @@ grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Cloc
   return refused;
 }
 
-grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(const grpc::Status& status) {
-  auto* reactor = new UnaryReactor(metrics_);
-  reactor->Finish(status);
-  return reactor;
+grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(
+    grpc::CallbackServerContext* context, const grpc::Status& status) {
+  return Reply(context, metrics_, status);
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
     grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
     const grpc::Status& status) {
   metrics_.Record(method, status, start, context->peer());
-  auto* reactor = new UnaryReactor(metrics_);
-  reactor->Finish(status);
-  return reactor;
+  return Reply(context, metrics_, status);
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerContext* context,
@@ -242,7 +239,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
                                                           v1::SolveResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kSolve, start,
                      engine_.Solve(*request, response, context->deadline()));
@@ -252,7 +249,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackSer
                                                                const v1::SolveBatchRequest* request,
                                                                v1::SolveBatchResponse* response) {
   if (grpc::Status s = Admit(ServiceMetrics::kSolveBatch, Clock::now(), context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return new BatchReactor(engine_, metrics_, context, request, response);
 }
@@ -284,7 +281,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(
     v1::PutObstacleMapResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kPutObstacleMap, start, context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kPutObstacleMap, start,
                      engine_.PutObstacleMap(*request, response));
@@ -295,7 +292,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::GetManipulator(
     v1::Manipulator* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kGetManipulator, start, context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kGetManipulator, start,
                      engine_.GetManipulator(*request, response));
@@ -306,7 +303,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::ListManipulators(
     v1::ListManipulatorsResponse* response) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kListManipulators, start, context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kListManipulators, start,
                      engine_.ListManipulators(response));
@@ -317,7 +314,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Ping(grpc::CallbackServerCon
                                                          v1::PingResponse* /*response*/) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kPing, start, context->peer()); !s.ok()) {
-    return FinishRejected(s);
+    return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kPing, start, grpc::Status::OK);
 }

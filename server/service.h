@@ -115,18 +115,19 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
                                  v1::PingResponse* response) override;
 
  private:
-  // Finishes a unary call through its default reactor, recording it.
+  // Finishes a unary call on gRPC's default reactor, recording it and ending its count.
   grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
                                         ServiceMetrics::Method method,
                                         std::chrono::steady_clock::time_point start,
                                         const grpc::Status& status);
 
   // Counts the call in flight and returns OK, or UNAVAILABLE while draining (the caller then
-  // answers it with FinishRejected, which ends the count once the answer is sent).
+  // answers it with FinishRejected, which ends the count).
   grpc::Status Admit(ServiceMetrics::Method method, std::chrono::steady_clock::time_point start,
                      const std::string& peer);
 
-  grpc::ServerUnaryReactor* FinishRejected(const grpc::Status& status);
+  grpc::ServerUnaryReactor* FinishRejected(grpc::CallbackServerContext* context,
+                                           const grpc::Status& status);
 
   Engine& engine_;
   ServiceMetrics& metrics_;
