@@ -146,6 +146,8 @@ void Server::Start() {
 
 int Server::inflight_calls() const { return service_metrics_->inflight(); }
 
+std::string Server::MetricsExposition() const { return metrics_->Expose(); }
+
 int Server::open_streams() const { return service_->open_streams(); }
 
 int Server::metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }

@@ -90,6 +90,9 @@ class Server {
   int inflight_calls() const;
   /// SolveStream calls open (their reactors alive).
   int open_streams() const;
+  /// The metrics in Prometheus' text format, as the metrics endpoint serves them; also after
+  /// Shutdown, when the endpoint is gone.
+  std::string MetricsExposition() const;
   const ServerConfig& config() const { return config_; }
   Engine& engine() { return *engine_; }
 

@@ -162,16 +162,8 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* context, ServiceMet
 // A stream refused at its start.
 class RejectedStream final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
  public:
-  RejectedStream(ServiceMetrics& metrics, const grpc::Status& status) : metrics_(metrics) {
-    Finish(status);
-  }
-  void OnDone() override {
-    metrics_.CallEnded();
-    delete this;
-  }
-
- private:
-  ServiceMetrics& metrics_;
+  explicit RejectedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
 };
 
 }  // namespace
@@ -211,12 +203,13 @@ void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::ti
 
 grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Clock::time_point start,
                                              const std::string& peer) {
-  // Counted before the check: a drain that has seen no call in flight cannot miss one.
-  // A refused call stays counted until its UNAVAILABLE is handed to gRPC, and the shutdown's
-  // grace period lets it go out, so that stopping gRPC does not turn it into CANCELLED, which
-  // clients do not retry.
+  // Counted before the check: a drain that has seen no call in flight cannot miss one. A
+  // refused call stops counting at once: under a steady stream of calls the refused ones would
+  // otherwise keep the count above zero and hold every drain up to its deadline. Its
+  // UNAVAILABLE goes out within the shutdown's grace period (Server::Shutdown).
   metrics_.CallStarted();
   if (!draining_.load()) return grpc::Status::OK;
+  metrics_.CallEnded();
   const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
   metrics_.Record(method, refused, start, peer);
   return refused;
@@ -224,7 +217,9 @@ grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Cloc
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(
     grpc::CallbackServerContext* context, const grpc::Status& status) {
-  return Reply(context, metrics_, status);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();  // no longer counted (Admit)
+  reactor->Finish(status);
+  return reactor;
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
@@ -258,7 +253,7 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsS
     grpc::CallbackServerContext* context) {
   const Clock::time_point start = Clock::now();
   if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, start, context->peer()); !s.ok()) {
-    return new RejectedStream(metrics_, s);
+    return new RejectedStream(s);
   }
   // Counted before the check, so that concurrent openings cannot all pass it.
   const int open = open_streams_.fetch_add(1) + 1;
@@ -271,7 +266,8 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsS
                     "(--max-streams); close one or retry later",
                     limit));
     metrics_.Record(ServiceMetrics::kSolveStream, refused, start, context->peer());
-    return new RejectedStream(metrics_, refused);
+    metrics_.CallEnded();
+    return new RejectedStream(refused);
   }
   return new StreamReactor(engine_, metrics_, open_streams_, context);
 }

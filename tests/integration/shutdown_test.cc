@@ -5,8 +5,13 @@
 #include <sys/wait.h>
 
 #include <atomic>
+#include <cstdio>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
+#include "../common/metrics_text.h"
 #include "../common/sanitizers.h"
 #include "test_support.h"
 
@@ -91,6 +96,108 @@ TEST(ShutdownTest, CallsInFlightAreNotLost) {
   // Shut down: new calls fail.
   v1::PingResponse pong;
   EXPECT_FALSE(stub->Ping(Context(2).get(), {}, &pong).ok());
+}
+
+// Unary calls racing the drain. A unary call stops counting in flight when its answer is
+// handed to gRPC, and a refused one at once, so the shutdown's grace must let those answers
+// out: every call the service answered (its densik_requests_total, OK or UNAVAILABLE while
+// draining) must reach the client with that answer. gRPC itself cancels the calls that reach
+// it in the last moment without being handed to the service (CANCELLED, never counted by it).
+TEST(ShutdownTest, UnaryCallsRacingTheDrainGetTheServicesAnswer) {
+  auto server = StartServer();
+  auto channel = Connect(server->port());
+  auto stub = v1::InverseKinematics::NewStub(channel);
+  const std::vector<Pose2> targets = BenchTargets();
+  std::atomic<uint64_t> ok{0}, refused{0}, cancelled{0}, other_unavailable{0};
+  std::vector<std::string> unexpected;
+  std::mutex unexpected_mutex;
+  auto caller = [&](int id) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    // Until the server is gone: 50 calls in a row that found no server.
+    int no_server = 0;
+    for (int k = 0; k < 50000 && no_server < 50 && std::chrono::steady_clock::now() < give_up;
+         ++k) {
+      grpc::Status status;
+      if ((k + id) % 2 == 0) {
+        v1::PingResponse pong;
+        status = stub->Ping(Context(5).get(), {}, &pong);
+      } else {
+        v1::SolveRequest request;
+        *request.mutable_target() = ToProto(targets[static_cast<size_t>(k) % targets.size()]);
+        v1::SolveResponse response;
+        status = stub->Solve(Context(5).get(), request, &response);
+        if (status.ok() && response.states_size() != 17) {
+          status = grpc::Status(grpc::StatusCode::INTERNAL, "an answer without its states");
+        }
+      }
+      no_server = status.error_code() == grpc::StatusCode::UNAVAILABLE &&
+                          status.error_message().find("shutting down") == std::string::npos
+                      ? no_server + 1
+                      : 0;
+      if (status.ok()) {
+        ok.fetch_add(1);
+      } else if (status.error_code() == grpc::StatusCode::UNAVAILABLE &&
+                 status.error_message().find("shutting down") != std::string::npos) {
+        refused.fetch_add(1);
+      } else if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+        other_unavailable.fetch_add(1);  // no server any more
+      } else if (status.error_code() == grpc::StatusCode::CANCELLED) {
+        cancelled.fetch_add(1);
+      } else {
+        std::lock_guard lock(unexpected_mutex);
+        unexpected.push_back(std::to_string(status.error_code()) + " " + status.error_message());
+      }
+    }
+  };
+  // A batch in flight (started first, so that it is the call counted) holds the drain open
+  // while the unary calls are refused: 10,000 targets (the server's default batch limit).
+  v1::SolveBatchRequest batch;
+  *batch.mutable_grid() = ToProto(BenchMap(1));
+  for (size_t k = 0; k < 10000; ++k) *batch.add_targets() = ToProto(targets[k % targets.size()]);
+  v1::SolveBatchResponse batch_response;
+  grpc::Status batch_status;
+  std::atomic<bool> batch_done{false};
+  auto batch_context = Context(60);
+  stub->async()->SolveBatch(batch_context.get(), &batch, &batch_response, [&](grpc::Status s) {
+    batch_status = std::move(s);
+    batch_done.store(true);
+  });
+  const auto arrived = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (server->inflight_calls() == 0 && std::chrono::steady_clock::now() < arrived) {
+    std::this_thread::yield();
+  }
+  std::vector<std::thread> callers;
+  for (int id = 0; id < 4; ++id) callers.emplace_back(caller, id);
+  // Let the calls flow, then drain while they keep coming.
+  const auto flowing = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (ok.load() < 200 && std::chrono::steady_clock::now() < flowing) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  server->Shutdown(std::chrono::seconds(30));
+  for (std::thread& t : callers) t.join();
+  const auto batch_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!batch_done.load() && std::chrono::steady_clock::now() < batch_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(batch_done.load());
+  EXPECT_TRUE(batch_status.ok()) << batch_status.error_message();
+
+  const std::string metrics = server->MetricsExposition();
+  const uint64_t served_ok = densik::testing::RequestCount(metrics, "Ping") +
+                             densik::testing::RequestCount(metrics, "Solve");
+  const uint64_t served_refused = densik::testing::RequestCount(metrics, "Ping", "UNAVAILABLE") +
+                                  densik::testing::RequestCount(metrics, "Solve", "UNAVAILABLE");
+  EXPECT_GE(ok.load(), 200u);
+  EXPECT_GT(served_refused, 0u) << "no call raced the drain; the test proves nothing";
+  EXPECT_EQ(ok.load(), served_ok) << "answers the service gave were lost";
+  EXPECT_EQ(refused.load(), served_refused) << "refusals the service gave were lost";
+  EXPECT_TRUE(unexpected.empty()) << unexpected.size() << " calls failed otherwise, e.g. "
+                                  << (unexpected.empty() ? "" : unexpected.front());
+  std::printf("answered %llu, refused %llu, cancelled by gRPC %llu, no server %llu\n",
+              static_cast<unsigned long long>(ok.load()),
+              static_cast<unsigned long long>(refused.load()),
+              static_cast<unsigned long long>(cancelled.load()),
+              static_cast<unsigned long long>(other_unavailable.load()));
 }
 
 // Runs the densik-server binary, waits for SERVING, sends a signal, expects exit status 0.
