@@ -350,7 +350,8 @@ class Client {
 
   // ---- Streaming -----------------------------------------------------------------------------
 
-  /// Opens a SolveStream session for continuous targets against one map.
+  /// Opens a SolveStream session for continuous targets against one map. The session holds a
+  /// reference to this client: destroy it before the client.
   /// @param deadline of the whole stream; unset = now + ClientOptions::stream_timeout.
   std::unique_ptr<SolveSession> OpenSession(const ObstacleMap& map = {},
                                             const SolveSettings& settings = {},
@@ -386,7 +387,7 @@ class Client {
 /// Solve() sends a target and waits for its answer. Send() and Receive() pipeline: up to any
 /// number of targets may be outstanding. When the stream ends with NOT_FOUND for the map (a
 /// replica without it), the session uploads the map, reopens the stream and resends the
-/// unanswered targets, once per session.
+/// unanswered targets, once per session. Uses the Client that opened it, which must outlive it.
 class SolveSession {
  public:
   ~SolveSession();
