@@ -146,16 +146,13 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   v1::SolveResponse response_;
 };
 
-// Finishes a unary call on gRPC's default reactor and ends its count in flight. A reactor of
-// our own would have gRPC run its OnDone on an executor thread: one thread hand-off per call,
-// about 10 us of CPU and a fifth of Ping's latency on the two-core benchmark host
-// (docs/BENCHMARKS.md section 4). The count ends once the answer is handed to gRPC, before it
-// is on the wire; Server::Shutdown's grace period lets such answers go out.
-grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* context, ServiceMetrics& metrics,
-                                const grpc::Status& status) {
+// Finishes a unary call on gRPC's default reactor. A reactor of our own would have gRPC run
+// its OnDone on an executor thread: one thread hand-off per call, about 10 us of CPU and a
+// fifth of Ping's latency on the two-core benchmark host (docs/BENCHMARKS.md section 4).
+grpc::ServerUnaryReactor* FinishOnDefaultReactor(grpc::CallbackServerContext* context,
+                                                 const grpc::Status& status) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(status);
-  metrics.CallEnded();
   return reactor;
 }
 
@@ -217,16 +214,18 @@ grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Cloc
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(
     grpc::CallbackServerContext* context, const grpc::Status& status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();  // no longer counted (Admit)
-  reactor->Finish(status);
-  return reactor;
+  return FinishOnDefaultReactor(context, status);  // no longer counted (Admit)
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
     grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
     const grpc::Status& status) {
   metrics_.Record(method, status, start, context->peer());
-  return Reply(context, metrics_, status);
+  grpc::ServerUnaryReactor* reactor = FinishOnDefaultReactor(context, status);
+  // The count ends once the answer is handed to gRPC, before it is on the wire;
+  // Server::Shutdown's grace period lets such answers go out.
+  metrics_.CallEnded();
+  return reactor;
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerContext* context,

@@ -121,8 +121,8 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
                                         std::chrono::steady_clock::time_point start,
                                         const grpc::Status& status);
 
-  // Counts the call in flight and returns OK, or UNAVAILABLE while draining (the caller then
-  // answers it with FinishRejected, which ends the count).
+  // Counts the call in flight and returns OK, or UNAVAILABLE while draining: the refused call
+  // no longer counts, and the caller answers it with FinishRejected.
   grpc::Status Admit(ServiceMetrics::Method method, std::chrono::steady_clock::time_point start,
                      const std::string& peer);
 
