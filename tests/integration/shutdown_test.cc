@@ -130,16 +130,15 @@ TEST(ShutdownTest, UnaryCallsRacingTheDrainGetTheServicesAnswer) {
           status = grpc::Status(grpc::StatusCode::INTERNAL, "an answer without its states");
         }
       }
-      no_server = status.error_code() == grpc::StatusCode::UNAVAILABLE &&
-                          status.error_message().find("shutting down") == std::string::npos
-                      ? no_server + 1
-                      : 0;
+      const bool unavailable = status.error_code() == grpc::StatusCode::UNAVAILABLE;
+      const bool refusal =
+          unavailable && status.error_message().find("shutting down") != std::string::npos;
+      no_server = unavailable && !refusal ? no_server + 1 : 0;
       if (status.ok()) {
         ok.fetch_add(1);
-      } else if (status.error_code() == grpc::StatusCode::UNAVAILABLE &&
-                 status.error_message().find("shutting down") != std::string::npos) {
+      } else if (refusal) {
         refused.fetch_add(1);
-      } else if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+      } else if (unavailable) {
         other_unavailable.fetch_add(1);  // no server any more
       } else if (status.error_code() == grpc::StatusCode::CANCELLED) {
         cancelled.fetch_add(1);
