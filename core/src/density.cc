@@ -393,10 +393,10 @@ void DensityFunction::BuildOrientationTables() {
     while (plane_at(b - below) < 0) ++below;
     while (plane_at(b + 1 + above) < 0) ++above;
     Bracket& bracket = brackets_[static_cast<size_t>(b)];
-    bracket.plane_lo = static_cast<size_t>(plane_at(b - below));
-    bracket.plane_hi = static_cast<size_t>(plane_at(b + 1 + above));
+    bracket.plane_lo = plane_at(b - below);
+    bracket.plane_hi = plane_at(b + 1 + above);
     bracket.pos_lo = b - below;
-    bracket.inv_span = 1.0 / (1 + above + below);
+    bracket.span = 1 + above + below;
   }
 }
 
@@ -485,8 +485,10 @@ inline DensityFunction::Location DensityFunction::Locate(const Pose2& pose) cons
   const size_t cell_start =
       (static_cast<size_t>(iy) * static_cast<size_t>(size_x_) + static_cast<size_t>(ix)) *
       occupied_bins_.size();
-  return {cell_start + bracket.plane_lo, cell_start + bracket.plane_hi,
-          (t - bracket.pos_lo) * bracket.inv_span};
+  // The reciprocal, then the product: the same weight, bit for bit, as a stored reciprocal.
+  return {cell_start + static_cast<size_t>(bracket.plane_lo),
+          cell_start + static_cast<size_t>(bracket.plane_hi),
+          (t - bracket.pos_lo) * (1.0 / bracket.span)};
 }
 
 double DensityFunction::Lookup(const Pose2& pose) const {

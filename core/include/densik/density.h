@@ -95,12 +95,14 @@ class DensityFunction {
   void BuildOrientationTables();
   // For a continuous bin coordinate t in [b, b + 1): the planes (indices into occupied_bins_)
   // of the nearest occupied bins at or below b and at or above b + 1 (circularly), and the
-  // interpolation weight of the upper one, w = (t - pos_lo) * inv_span.
+  // interpolation weight of the upper one, w = (t - pos_lo) * (1 / span). 16 bytes, not 32: a
+  // solve reads the brackets of every density function it looks up, from memory when the
+  // caches are cold, and at 16 bytes the bins five candidates fall in share half the lines.
   struct Bracket {
-    size_t plane_lo = 0;
-    size_t plane_hi = 0;
-    double pos_lo = 0.0;
-    double inv_span = 0.0;
+    int32_t plane_lo = 0;
+    int32_t plane_hi = 0;
+    int32_t pos_lo = 0;  // may be negative: the bracket wraps around -pi
+    int32_t span = 1;    // bins from pos_lo to the upper occupied bin
   };
   // Where a lookup reads: two value offsets and the weight of the second, or no cell.
   // No member initializers: arrays of these live on the hot path uninitialized.
