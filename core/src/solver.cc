@@ -44,6 +44,14 @@ Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities
     : manipulator_(manipulator), densities_(densities) {
   for (const Module& m : manipulator.modules())
     max_states_ = std::max(max_states_, m.states.size());
+  transforms_.resize(static_cast<size_t>(manipulator.num_modules()) * max_states_);
+  for (int i = 0; i < manipulator.num_modules(); ++i) {
+    const std::vector<ModuleState>& states = manipulator.module(i).states;
+    num_states_.push_back(states.size());
+    for (size_t s = 0; s < states.size(); ++s) {
+      transforms_[static_cast<size_t>(i) * max_states_ + s] = states[s].transform;
+    }
+  }
   if (manipulator.num_modules() > 1 &&
       densities.model_fingerprint() != ModelFingerprint(manipulator)) {
     throw std::invalid_argument("solver: the densities were built for another manipulator (" +
@@ -98,19 +106,18 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   const double max_factor = MaxObstacleFactor(options.weights, avoidance);
 
   for (int i = 0; i + 1 < p; ++i) {
-    const Module& module = manipulator_.module(i);
-    const size_t num_states = module.states.size();
+    const size_t num_states = num_states_[static_cast<size_t>(i)];
     // Raw pointers: the compiler cannot prove that stores through the vectors leave their
     // own bookkeeping alone, and would reload it on every access.
     Pose2* const relative = scratch.relative.data();
     double* const densities = scratch.densities.data();
     int* const order = scratch.order.data();
-    const ModuleState* const states = module.states.data();
+    const Pose2* const transforms = &transforms_[static_cast<size_t>(i) * max_states_];
     // The target seen from the module's proximal frame, then from each candidate's distal
     // frame: T_s^-1 (F^-1 H_d) = (F T_s)^-1 H_d, without forming F T_s for every candidate.
     const Pose2 local_target = frame.Between(target);
     for (size_t s = 0; s < num_states; ++s) {
-      relative[s] = states[s].transform.Between(local_target);
+      relative[s] = transforms[s].Between(local_target);
       order[s] = static_cast<int>(s);
     }
     // One batched lookup: the density reads of all candidates overlap.
@@ -147,8 +154,8 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       }
       // Distance of the candidate's distal end to the target, measured in the proximal frame
       // (rigid motions keep distances).
-      const double dx = local_target.x() - states[s].transform.x();
-      const double dy = local_target.y() - states[s].transform.y();
+      const double dx = local_target.x() - transforms[s].x();
+      const double dy = local_target.y() - transforms[s].y();
       const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
       // Equal on every key: the lower state index wins.
       if (best_state < 0 || c.BetterThan(best) || (!best.BetterThan(c) && s < best_state)) {
@@ -157,7 +164,14 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       }
     }
     solution.states[static_cast<size_t>(i)] = best_state;
-    solution.frames[static_cast<size_t>(i)] = frame * states[best_state].transform;
+    // The verdict on the chosen body, here rather than after the pass: its sector data and
+    // the map around it were just read, and nothing below waits for the answer, so the test
+    // overlaps the next module's density reads. Only the first colliding module is reported.
+    if (obstacles != nullptr && solution.first_colliding_module < 0 &&
+        obstacles->BodyCollides(i, best_state, frame)) {
+      solution.first_colliding_module = i;
+    }
+    solution.frames[static_cast<size_t>(i)] = frame * transforms[best_state];
     frame = solution.frames[static_cast<size_t>(i)];
   }
 
@@ -166,12 +180,12 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   // test usually runs once or twice.
   bool last_free = true;
   {
-    const Module& module = manipulator_.module(p - 1);
-    const int num_states = static_cast<int>(module.states.size());
+    const int num_states = static_cast<int>(num_states_[static_cast<size_t>(p - 1)]);
+    const Pose2* const transforms = &transforms_[static_cast<size_t>(p - 1) * max_states_];
     std::vector<std::pair<double, int>>& by_error = scratch.by_error;
     by_error.clear();
     for (int s = 0; s < num_states; ++s) {
-      const Pose2 end = frame * module.states[static_cast<size_t>(s)].transform;
+      const Pose2 end = frame * transforms[s];
       by_error.emplace_back(PoseError(end, target, options.length_scale_squared), s);
     }
     std::sort(by_error.begin(), by_error.end());  // ties: the lower state index first
@@ -187,23 +201,12 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
       }
     }
     solution.states[static_cast<size_t>(p - 1)] = chosen;
-    solution.frames[static_cast<size_t>(p - 1)] =
-        frame * module.states[static_cast<size_t>(chosen)].transform;
+    solution.frames[static_cast<size_t>(p - 1)] = frame * transforms[chosen];
     solution.error = PoseError(solution.frames.back(), target, options.length_scale_squared);
   }
 
   solution.end_effector = solution.frames.back();
-  if (obstacles != nullptr) {
-    Pose2 proximal = manipulator_.base();
-    for (int i = 0; i + 1 < p; ++i) {
-      if (obstacles->BodyCollides(i, solution.states[static_cast<size_t>(i)], proximal)) {
-        solution.first_colliding_module = i;
-        break;
-      }
-      proximal = solution.frames[static_cast<size_t>(i)];
-    }
-    if (solution.first_colliding_module < 0 && !last_free) solution.first_colliding_module = p - 1;
-  }
+  if (solution.first_colliding_module < 0 && !last_free) solution.first_colliding_module = p - 1;
   solution.collision_free = solution.first_colliding_module < 0;
   solution.converged = solution.collision_free && solution.error <= options.tolerance;
   solution.solve_time = std::chrono::steady_clock::now() - start;

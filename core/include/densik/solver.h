@@ -71,6 +71,11 @@ class Solver {
   const Manipulator& manipulator_;
   const SectionDensities& densities_;
   size_t max_states_ = 0;  // most states of any module: the size of the solve's scratch space
+  // Every state's transform, module by module (row i: module i's states, max_states_ wide).
+  // A module's ModuleState also holds its body, so its transforms are a cache line apart; here
+  // a module's five take three lines, which matters when a solve finds the caches cold.
+  std::vector<Pose2> transforms_;
+  std::vector<size_t> num_states_;  // per module
 };
 
 }  // namespace densik
