@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace densik {
@@ -433,11 +434,13 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   // The greedy pass validates the target and the options.
   result.solution = solver_.Solve(target, obstacles, options.solve);
   Run run(*this, target, obstacles, options);
+  // Every path ends here, once: the result moves out (returning the captured reference by
+  // value would copy the solution's vectors, two allocations on every served solve).
   auto finish = [&](Verdict verdict) {
     result.verdict = verdict;
     result.nodes = run.nodes();
     result.solution.solve_time = Clock::now() - start;
-    return result;
+    return std::move(result);
   };
   if (result.solution.converged) return finish(Verdict::kConverged);
   run.SetFallback(result.solution);
