@@ -185,21 +185,48 @@ ServiceMetrics::ServiceMetrics(MetricsRegistry& registry)
   }
 }
 
+Counter& ServiceMetrics::Requests(Method method, grpc::StatusCode code) {
+  int index = static_cast<int>(code);
+  if (index < 0 || index >= kNumCodes) index = static_cast<int>(grpc::StatusCode::UNKNOWN);
+  std::atomic<Counter*>& slot =
+      requests_by_code_[static_cast<size_t>(method)][static_cast<size_t>(index)];
+  Counter* counter = slot.load(std::memory_order_acquire);
+  if (counter == nullptr) {
+    // Racing first calls get the same child from the family and store the same pointer.
+    counter = &requests_.With({MethodName(method), CodeName(code)});
+    slot.store(counter, std::memory_order_release);
+  }
+  return *counter;
+}
+
 void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::time_point start,
-                            const std::string& peer) {
+                            const std::string* peer, const grpc::ServerContextBase* context) {
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   latency_[static_cast<size_t>(method)]->Observe(seconds);
-  requests_.With({MethodName(method), CodeName(status.error_code())}).Increment();
-  if (!status.ok()) {
-    spdlog::warn("{} from {} failed: {} {}", MethodName(method), peer,
+  Requests(method, status.error_code()).Increment();
+  const bool failed = !status.ok();
+  if (!failed && !spdlog::should_log(spdlog::level::debug)) return;
+  const std::string from = peer != nullptr ? *peer : context->peer();
+  if (failed) {
+    spdlog::warn("{} from {} failed: {} {}", MethodName(method), from,
                  CodeName(status.error_code()), status.error_message());
   } else {
-    spdlog::debug("{} from {}: OK in {:.1f} us", MethodName(method), peer, seconds * 1e6);
+    spdlog::debug("{} from {}: OK in {:.1f} us", MethodName(method), from, seconds * 1e6);
   }
 }
 
+void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::time_point start,
+                            const std::string& peer) {
+  Record(method, status, start, &peer, nullptr);
+}
+
+void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::time_point start,
+                            const grpc::ServerContextBase& context) {
+  Record(method, status, start, nullptr, &context);
+}
+
 grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Clock::time_point start,
-                                             const std::string& peer) {
+                                             const grpc::ServerContextBase& context) {
   // Counted before the check: a drain that has seen no call in flight cannot miss one. A
   // refused call stops counting at once: under a steady stream of calls the refused ones would
   // otherwise keep the count above zero and hold every drain up to its deadline. Its
@@ -208,7 +235,7 @@ grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Cloc
   if (!draining_.load()) return grpc::Status::OK;
   metrics_.CallEnded();
   const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
-  metrics_.Record(method, refused, start, peer);
+  metrics_.Record(method, refused, start, context);
   return refused;
 }
 
@@ -220,7 +247,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::FinishRejected(
 grpc::ServerUnaryReactor* InverseKinematicsService::FinishUnary(
     grpc::CallbackServerContext* context, ServiceMetrics::Method method, Clock::time_point start,
     const grpc::Status& status) {
-  metrics_.Record(method, status, start, context->peer());
+  metrics_.Record(method, status, start, *context);
   grpc::ServerUnaryReactor* reactor = FinishOnDefaultReactor(context, status);
   // The count ends once the answer is handed to gRPC, before it is on the wire;
   // Server::Shutdown's grace period lets such answers go out.
@@ -232,7 +259,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
                                                           const v1::SolveRequest* request,
                                                           v1::SolveResponse* response) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kSolve, start, *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kSolve, start,
@@ -242,7 +269,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
 grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackServerContext* context,
                                                                const v1::SolveBatchRequest* request,
                                                                v1::SolveBatchResponse* response) {
-  if (grpc::Status s = Admit(ServiceMetrics::kSolveBatch, Clock::now(), context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kSolveBatch, Clock::now(), *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return new BatchReactor(engine_, metrics_, context, request, response);
@@ -251,7 +278,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackSer
 grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsService::SolveStream(
     grpc::CallbackServerContext* context) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kSolveStream, start, *context); !s.ok()) {
     return new RejectedStream(s);
   }
   // Counted before the check, so that concurrent openings cannot all pass it.
@@ -264,7 +291,7 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsS
         fmt::format("SolveStream: the server already has {} streams open, its limit "
                     "(--max-streams); close one or retry later",
                     limit));
-    metrics_.Record(ServiceMetrics::kSolveStream, refused, start, context->peer());
+    metrics_.Record(ServiceMetrics::kSolveStream, refused, start, *context);
     metrics_.CallEnded();
     return new RejectedStream(refused);
   }
@@ -275,7 +302,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::PutObstacleMap(
     grpc::CallbackServerContext* context, const v1::PutObstacleMapRequest* request,
     v1::PutObstacleMapResponse* response) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kPutObstacleMap, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kPutObstacleMap, start, *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kPutObstacleMap, start,
@@ -286,7 +313,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::GetManipulator(
     grpc::CallbackServerContext* context, const v1::GetManipulatorRequest* request,
     v1::Manipulator* response) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kGetManipulator, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kGetManipulator, start, *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kGetManipulator, start,
@@ -297,7 +324,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::ListManipulators(
     grpc::CallbackServerContext* context, const v1::ListManipulatorsRequest* /*request*/,
     v1::ListManipulatorsResponse* response) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kListManipulators, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kListManipulators, start, *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kListManipulators, start,
@@ -308,7 +335,7 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Ping(grpc::CallbackServerCon
                                                          const v1::PingRequest* /*request*/,
                                                          v1::PingResponse* /*response*/) {
   const Clock::time_point start = Clock::now();
-  if (grpc::Status s = Admit(ServiceMetrics::kPing, start, context->peer()); !s.ok()) {
+  if (grpc::Status s = Admit(ServiceMetrics::kPing, start, *context); !s.ok()) {
     return FinishRejected(context, s);
   }
   return FinishUnary(context, ServiceMetrics::kPing, start, grpc::Status::OK);

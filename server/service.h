@@ -62,6 +62,10 @@ class ServiceMetrics {
   /// Records one finished call (for SolveStream: one message) and logs it when it failed.
   void Record(Method method, const grpc::Status& status,
               std::chrono::steady_clock::time_point start, const std::string& peer);
+  /// As above, asking the call for its peer only when a log line names it: gRPC's peer() costs
+  /// two allocations, and this runs on every call.
+  void Record(Method method, const grpc::Status& status,
+              std::chrono::steady_clock::time_point start, const grpc::ServerContextBase& context);
 
   /// Calls of this service between their arrival and their end (a stream counts once).
   /// Sequentially consistent, with the service's draining flag.
@@ -70,7 +74,16 @@ class ServiceMetrics {
   int inflight() const { return inflight_.load(); }
 
  private:
+  static constexpr int kNumCodes = 17;  // grpc::StatusCode OK (0) .. UNAUTHENTICATED (16)
+  void Record(Method method, const grpc::Status& status,
+              std::chrono::steady_clock::time_point start, const std::string* peer,
+              const grpc::ServerContextBase* context);
+  // The child of requests_ for a method and code, looked up once: Family::With builds the
+  // label values and takes the family's lock, which every call on both cores would share.
+  Counter& Requests(Method method, grpc::StatusCode code);
+
   Family<Counter>& requests_;
+  std::array<std::array<std::atomic<Counter*>, kNumCodes>, kNumMethods> requests_by_code_{};
   std::array<Histogram*, kNumMethods> latency_{};
   std::atomic<int> inflight_{0};
 };
@@ -124,7 +137,7 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
   // Counts the call in flight and returns OK, or UNAVAILABLE while draining: the refused call
   // no longer counts, and the caller answers it with FinishRejected.
   grpc::Status Admit(ServiceMetrics::Method method, std::chrono::steady_clock::time_point start,
-                     const std::string& peer);
+                     const grpc::ServerContextBase& context);
 
   grpc::ServerUnaryReactor* FinishRejected(grpc::CallbackServerContext* context,
                                            const grpc::Status& status);
