@@ -19,5 +19,5 @@ target_compile_definitions(densik_integration_tests PRIVATE
 add_dependencies(densik_integration_tests densik-server)
 
 densik_add_gtests(EXECUTABLE densik_integration_tests PREFIX integration
-  NAMES ServiceTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
+  NAMES ServiceTest ServiceMetricsTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
   TIMEOUT 300 LABELS integration)

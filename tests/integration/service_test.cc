@@ -13,6 +13,9 @@
 #include <set>
 #include <thread>
 
+#include "../common/metrics_text.h"
+#include "metrics.h"
+#include "service.h"
 #include "test_support.h"
 
 namespace densik::test {
@@ -440,6 +443,32 @@ TEST_F(ServiceTest, MetricsAreExposed) {
         "densik_build_info{version=\"0.1.0\""}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
   }
+}
+
+// The service counts each call under its method and code from a slot looked up once: counts
+// accumulate on the family's child, codes land under their names, and a code outside gRPC's
+// range counts as UNKNOWN (as its name reads in the log).
+TEST(ServiceMetricsTest, CountsCallsByMethodAndCode) {
+  server::MetricsRegistry registry;
+  server::ServiceMetrics metrics(registry);
+  const auto now = std::chrono::steady_clock::now();
+  const std::string peer = "ipv4:127.0.0.1:1";
+  for (int k = 0; k < 3; ++k)
+    metrics.Record(server::ServiceMetrics::kPing, grpc::Status::OK, now, peer);
+  metrics.Record(server::ServiceMetrics::kSolve,
+                 grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "target: bad"), now, peer);
+  metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode(99), "odd"), now,
+                 peer);
+  metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode::UNKNOWN, "x"), now,
+                 peer);
+  const std::string text = registry.Expose();
+  EXPECT_EQ(densik::testing::RequestCount(text, "Ping", "OK"), 3u) << text;
+  EXPECT_EQ(densik::testing::RequestCount(text, "Solve", "INVALID_ARGUMENT"), 1u) << text;
+  EXPECT_EQ(densik::testing::RequestCount(text, "Solve", "UNKNOWN"), 2u) << text;
+  EXPECT_EQ(densik::testing::RequestCount(text, "Solve", "OK"), 0u) << text;
+  EXPECT_NE(text.find("densik_request_duration_seconds_count{method=\"Solve\"} 3"),
+            std::string::npos)
+      << text;
 }
 
 }  // namespace
