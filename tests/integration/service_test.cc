@@ -447,7 +447,8 @@ TEST_F(ServiceTest, MetricsAreExposed) {
 
 // The service counts each call under its method and code from a slot looked up once: counts
 // accumulate on the family's child, codes land under their names, and a code outside gRPC's
-// range counts as UNKNOWN (as its name reads in the log).
+// range counts as UNKNOWN (as its name reads in the log). 20 is such a code and still a value
+// of the enumeration (its range is 0..31), which 99 would not be.
 TEST(ServiceMetricsTest, CountsCallsByMethodAndCode) {
   server::MetricsRegistry registry;
   server::ServiceMetrics metrics(registry);
@@ -457,7 +458,7 @@ TEST(ServiceMetricsTest, CountsCallsByMethodAndCode) {
     metrics.Record(server::ServiceMetrics::kPing, grpc::Status::OK, now, peer);
   metrics.Record(server::ServiceMetrics::kSolve,
                  grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "target: bad"), now, peer);
-  metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode(99), "odd"), now,
+  metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode(20), "odd"), now,
                  peer);
   metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode::UNKNOWN, "x"), now,
                  peer);
