@@ -99,9 +99,9 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
   MakeClearance();
 
   const int p = manipulator.num_modules();
-  modules_.resize(static_cast<size_t>(p));
+  data_of_module_.reserve(static_cast<size_t>(p));
   for (int i = 0; i < p; ++i) {
-    ModuleData& module = modules_[static_cast<size_t>(i)];
+    ModuleData module;
     auto append = [&](const std::vector<Eigen::Vector2d>& pts) {
       for (const Eigen::Vector2d& q : pts) {
         module.x.push_back(q.x() * inv_resolution_);
@@ -142,6 +142,10 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
       append(data.points.c);
       data.c_end = static_cast<uint32_t>(module.x.size());
     }
+    // Equal modules followed by equal modules have equal data (compared value by value).
+    const auto same = std::find(module_data_.begin(), module_data_.end(), module);
+    data_of_module_.push_back(static_cast<uint32_t>(same - module_data_.begin()));
+    if (same == module_data_.end()) module_data_.push_back(std::move(module));
   }
 }
 
@@ -279,7 +283,7 @@ SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
                                   Avoidance avoidance) const {
   SectorCounts counts;
   if (avoidance == Avoidance::kNone) return counts;
-  const ModuleData& data = modules_[static_cast<size_t>(module)];
+  const ModuleData& data = Data(module);
   const StateData& st = data.states[static_cast<size_t>(state)];
   // Every cell the sectors read lies within the variant's circle (Clear's argument): when no
   // occupied cell does, every count is zero. On the benchmark's maps 78% (A), 56% (AB) and
@@ -325,7 +329,8 @@ size_t ObstacleField::memory_bytes() const {
   size_t bytes = grid_.cells().capacity() + (occupied_.capacity() + cross_b_.capacity() +
                                              cross_c_.capacity() + clearance_.capacity()) *
                                                 sizeof(uint16_t);
-  for (const ModuleData& m : modules_) {
+  bytes += data_of_module_.capacity() * sizeof(uint32_t);
+  for (const ModuleData& m : module_data_) {
     bytes += (m.x.capacity() + m.y.capacity()) * sizeof(double);
     for (const StateData& st : m.states) {
       bytes += sizeof(StateData) + (st.points.a.capacity() + st.points.b.capacity() +
@@ -355,7 +360,7 @@ SectorCells ObstacleField::Cells(int module, int state, const Pose2& frame) cons
 }
 
 bool ObstacleField::BodyCollides(int module, int state, const Pose2& frame) const {
-  const StateData& data = modules_[static_cast<size_t>(module)].states[static_cast<size_t>(state)];
+  const StateData& data = Data(module).states[static_cast<size_t>(state)];
   // A body point in the interior of an occupied cell lies in that cell, within
   // body_radius_cells of the centre: Clear rules that out.
   if (Clear(frame * data.body_centre, data.body_radius_cells)) return false;

@@ -44,13 +44,31 @@ Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities
     : manipulator_(manipulator), densities_(densities) {
   for (const Module& m : manipulator.modules())
     max_states_ = std::max(max_states_, m.states.size());
-  transforms_.resize(static_cast<size_t>(manipulator.num_modules()) * max_states_);
+  auto same_pose = [](const Pose2& a, const Pose2& b) {
+    return a.x() == b.x() && a.y() == b.y() && a.theta() == b.theta() &&
+           a.cos_theta() == b.cos_theta() && a.sin_theta() == b.sin_theta();
+  };
   for (int i = 0; i < manipulator.num_modules(); ++i) {
     const std::vector<ModuleState>& states = manipulator.module(i).states;
     num_states_.push_back(states.size());
-    for (size_t s = 0; s < states.size(); ++s) {
-      transforms_[static_cast<size_t>(i) * max_states_ + s] = states[s].transform;
+    // The row of an earlier module with the same transforms, else a new row.
+    const size_t rows = row_states_.size();
+    size_t row = 0;
+    for (; row < rows; ++row) {
+      if (row_states_[row] != states.size()) continue;
+      const Pose2* const existing = &transforms_[row * max_states_];
+      size_t s = 0;
+      while (s < states.size() && same_pose(existing[s], states[s].transform)) ++s;
+      if (s == states.size()) break;
     }
+    if (row == rows) {
+      transforms_.resize(transforms_.size() + max_states_);
+      row_states_.push_back(states.size());
+      for (size_t s = 0; s < states.size(); ++s) {
+        transforms_[row * max_states_ + s] = states[s].transform;
+      }
+    }
+    transform_row_.push_back(row);
   }
   if (manipulator.num_modules() > 1 &&
       densities.model_fingerprint() != ModelFingerprint(manipulator)) {
@@ -112,7 +130,8 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     Pose2* const relative = scratch.relative.data();
     double* const densities = scratch.densities.data();
     int* const order = scratch.order.data();
-    const Pose2* const transforms = &transforms_[static_cast<size_t>(i) * max_states_];
+    const Pose2* const transforms =
+        &transforms_[transform_row_[static_cast<size_t>(i)] * max_states_];
     // The target seen from the module's proximal frame, then from each candidate's distal
     // frame: T_s^-1 (F^-1 H_d) = (F T_s)^-1 H_d, without forming F T_s for every candidate.
     const Pose2 local_target = frame.Between(target);
@@ -181,7 +200,8 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   bool last_free = true;
   {
     const int num_states = static_cast<int>(num_states_[static_cast<size_t>(p - 1)]);
-    const Pose2* const transforms = &transforms_[static_cast<size_t>(p - 1) * max_states_];
+    const Pose2* const transforms =
+        &transforms_[transform_row_[static_cast<size_t>(p - 1)] * max_states_];
     std::vector<std::pair<double, int>>& by_error = scratch.by_error;
     by_error.clear();
     for (int s = 0; s < num_states; ++s) {

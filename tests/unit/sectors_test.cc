@@ -289,6 +289,58 @@ TEST(SectorGeometryEdgeTest, LastModulesHaveNoSectorsAhead) {
   }
 }
 
+TEST(SectorGeometryEdgeTest, MixedChainsKeepEachModulesOwnSectors) {
+  // Equal modules followed by equal modules share their sector data; here modules 0 and 3,
+  // and 1 and 4, may share, 2 and 5 (one with modules ahead, one without) may not. Each
+  // module's B and C points must still be the distal ends of its own successors' states.
+  const Module five = MakeRevoluteModule(5, 18.0 * test::kDegree, 1.0);
+  const Module three = MakeRevoluteModule(3, 30.0 * test::kDegree, 0.6);
+  const std::vector<Module> modules = {five, five, three, five, five, three, five};
+  const Manipulator arm("mixed-7", modules);
+  const OccupancyGrid grid = BenchmarkGrid(1002);
+  const ObstacleField field(arm, grid);
+  const ReferenceGrid reference = ReferenceOf(grid);
+  FrameSampler sample{RandomCircleField(1002), std::mt19937(8)};
+  const int p = static_cast<int>(modules.size());
+  ASSERT_EQ(field.num_modules(), p);
+  for (int i = 0; i < p; ++i) {
+    const auto& states = modules[static_cast<size_t>(i)].states;
+    ASSERT_EQ(field.num_states(i), static_cast<int>(states.size()));
+    for (int s = 0; s < field.num_states(i); ++s) {
+      const ObstacleField::StatePoints& points = field.Points(i, s);
+      const Pose2& own = states[static_cast<size_t>(s)].transform;
+      const size_t expected_b = i + 1 < p ? modules[static_cast<size_t>(i) + 1].states.size() : 0;
+      const size_t expected_c = i + 2 < p ? expected_b : 0;
+      ASSERT_EQ(points.b.size(), expected_b) << "module " << i;
+      ASSERT_EQ(points.c.size(), expected_c) << "module " << i;
+      for (size_t n = 0; n < expected_b; ++n) {
+        const Pose2 end1 = own * modules[static_cast<size_t>(i) + 1].states[n].transform;
+        EXPECT_LT((points.b[n] - end1.translation()).norm(), 1e-12) << "module " << i;
+        if (n < expected_c) {
+          // Module i + 2 in the same state as module i + 1, or its last state (sectors.h).
+          const auto& after = modules[static_cast<size_t>(i) + 2].states;
+          const Pose2 end2 = end1 * after[std::min(n, after.size() - 1)].transform;
+          EXPECT_LT((points.c[n] - end2.translation()).norm(), 1e-12) << "module " << i;
+        }
+      }
+      // The counts are those of the module's own cells.
+      for (int trial = 0; trial < 40; ++trial) {
+        const Pose2 frame = sample();
+        const SectorCells cells = field.Cells(i, s, frame);
+        const SectorCounts counts = field.Count(i, s, frame, Avoidance::kABC);
+        auto occupied = [&](const std::vector<Eigen::Vector2i>& list) {
+          int n = 0;
+          for (const Eigen::Vector2i& c : list) n += reference.Occupied(c.x(), c.y());
+          return n;
+        };
+        ASSERT_EQ(counts.a, occupied(cells.a)) << "module " << i << " state " << s;
+        ASSERT_EQ(counts.b, occupied(cells.b)) << "module " << i << " state " << s;
+        ASSERT_EQ(counts.c, occupied(cells.c)) << "module " << i << " state " << s;
+      }
+    }
+  }
+}
+
 TEST(SectorGeometryEdgeTest, ArmsAreRoundedToWholeCells) {
   const Manipulator arm = MakePaperManipulator(4);
   const OccupancyGrid tenth(Eigen::Vector2d(0, 0), 0.1, 10, 10, std::vector<uint8_t>(100, 0));

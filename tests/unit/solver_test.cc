@@ -355,6 +355,59 @@ TEST(SolverConstructionTest, RejectsDensitiesOfAnotherManipulator) {
   EXPECT_TRUE(straight.converged);
 }
 
+TEST(SolverConstructionTest, MixedChainsUseEachModulesOwnStates) {
+  // Equal modules share their transforms inside the solver; modules of another kind in between
+  // must keep theirs. Checked against forward kinematics and the edge rule computed here.
+  struct Kind {
+    int states;
+    double step;
+    double length;
+  };
+  const Kind five{5, 18.0 * test::kDegree, 1.0}, three{3, 30.0 * test::kDegree, 0.6};
+  const std::vector<Kind> kinds = {five, five, three, five, five, three, five};
+  std::vector<Module> modules;
+  for (const Kind& k : kinds) modules.push_back(MakeRevoluteModule(k.states, k.step, k.length));
+  const Manipulator mixed("mixed-7", modules);
+  const SectionDensities densities = SectionDensities::Build(mixed);
+  const Solver solver(mixed, densities);
+  const std::vector<Circle> circles = {{{3.0, 2.5}, 0.6}, {{4.5, -1.5}, 0.5}};
+  const OccupancyGrid grid = RasterizeCircles(circles, {-1.0, -6.0}, 0.1, 90, 120);
+  const ObstacleField field(mixed, grid);
+  const test::ReferenceGrid reference{grid.origin(), grid.resolution(), grid.width(),
+                                      grid.height(), grid.cells(),      grid.outside_occupied()};
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> x(1.0, 5.5), y(-3.0, 3.0), theta(-test::kPi, test::kPi);
+  int collision_free = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Pose2 target(x(rng), y(rng), theta(rng));
+    SolveOptions options;
+    options.avoidance = trial % 2 == 0 ? Avoidance::kABC : Avoidance::kNone;
+    const Solution solution = solver.Solve(target, &field, options);
+    ASSERT_EQ(solution.states.size(), kinds.size());
+    std::vector<test::Joint> joints;
+    for (size_t i = 0; i < kinds.size(); ++i) {
+      const int s = solution.states[i];
+      ASSERT_GE(s, 0);
+      ASSERT_LT(s, kinds[i].states);
+      joints.push_back({(s - (kinds[i].states - 1) / 2.0) * kinds[i].step, kinds[i].length});
+    }
+    const std::vector<test::Frame> frames = test::ChainFrames(joints);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_NEAR(solution.frames[i].x(), frames[i].x, 1e-9)
+          << "trial " << trial << " module " << i;
+      EXPECT_NEAR(solution.frames[i].y(), frames[i].y, 1e-9)
+          << "trial " << trial << " module " << i;
+      EXPECT_NEAR(test::WrapDifference(solution.frames[i].theta() - frames[i].theta), 0.0, 1e-9);
+    }
+    const int first = reference.FirstCollidingBody(Eigen::Vector2d::Zero(), frames);
+    EXPECT_EQ(solution.first_colliding_module, first) << "trial " << trial;
+    collision_free += first < 0;
+  }
+  // Both verdicts occur, so the comparison above means something.
+  EXPECT_GT(collision_free, 20);
+  EXPECT_LT(collision_free, 200);
+}
+
 TEST(SolverConstructionTest, RejectsDensitiesOfAManipulatorWithTheSameModuleCount) {
   // The densities carry a fingerprint of the modules, not just their number.
   const Manipulator paper = MakePaperManipulator(5);

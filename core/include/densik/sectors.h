@@ -66,11 +66,9 @@ class ObstacleField {
 
   const OccupancyGrid& grid() const { return grid_; }
   /// Modules of the manipulator the field was prepared for.
-  int num_modules() const { return static_cast<int>(modules_.size()); }
+  int num_modules() const { return static_cast<int>(data_of_module_.size()); }
   /// States of module `module`.
-  int num_states(int module) const {
-    return static_cast<int>(modules_[static_cast<size_t>(module)].states.size());
-  }
+  int num_states(int module) const { return static_cast<int>(Data(module).states.size()); }
   int b_arm_cells() const { return b_arm_cells_; }
   /// Bytes of heap memory held (for caches bounded in bytes).
   size_t memory_bytes() const;
@@ -95,9 +93,10 @@ class ObstacleField {
   /// Sample points of one state's sectors in the module's proximal frame (length units).
   struct StatePoints {
     std::vector<Eigen::Vector2d> a, b, c;
+    bool operator==(const StatePoints&) const = default;
   };
   const StatePoints& Points(int module, int state) const {
-    return modules_[static_cast<size_t>(module)].states[static_cast<size_t>(state)].points;
+    return Data(module).states[static_cast<size_t>(state)].points;
   }
 
  private:
@@ -119,6 +118,7 @@ class ObstacleField {
     double sectors_radius_cells[3] = {0.0, 0.0, 0.0};
     // Ranges of this state's A, B and C points in ModuleData::x / y.
     uint32_t a_begin = 0, b_begin = 0, c_begin = 0, c_end = 0;
+    bool operator==(const StateData&) const = default;
   };
   struct ModuleData {
     std::vector<StateData> states;
@@ -126,7 +126,11 @@ class ObstacleField {
     // state, each state's A points, then its B points, then its C points, so that a variant
     // transforms one contiguous run.
     std::vector<double> x, y;
+    bool operator==(const ModuleData&) const = default;
   };
+  const ModuleData& Data(int module) const {
+    return module_data_[data_of_module_[static_cast<size_t>(module)]];
+  }
 
   CountGrid MakeCountGrid(int arm) const;
   void SetSectorCircles(StateData& data) const;
@@ -147,7 +151,13 @@ class ObstacleField {
   // Chebyshev distance, in cells, from each cell to the nearest occupied cell (or occupied
   // outside), saturated.
   std::vector<uint16_t> clearance_;
-  std::vector<ModuleData> modules_;
+  // The distinct module data and, per module, its index in module_data_. A chain of equal
+  // modules (paper-17's) has three distinct ones: the last two modules have no C points, the
+  // last no B points either. Sharing them keeps a solve's reads of sample points and state
+  // data within a few kilobytes: with one copy per module, an ABC solve on cold caches read
+  // 770 lines from memory, with the copies shared 540 (docs/BENCHMARKS.md section 2).
+  std::vector<ModuleData> module_data_;
+  std::vector<uint32_t> data_of_module_;
 };
 
 /// Obstacle strength k_o of eq. 11 for the sector counts and the variant.

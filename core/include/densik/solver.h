@@ -71,11 +71,14 @@ class Solver {
   const Manipulator& manipulator_;
   const SectionDensities& densities_;
   size_t max_states_ = 0;  // most states of any module: the size of the solve's scratch space
-  // Every state's transform, module by module (row i: module i's states, max_states_ wide).
-  // A module's ModuleState also holds its body, so its transforms are a cache line apart; here
-  // a module's five take three lines, which matters when a solve finds the caches cold.
+  // The distinct rows of state transforms, max_states_ wide, and per module the row of its
+  // states' transforms. A module's ModuleState also holds its body, so its transforms are a
+  // cache line apart; here a row of five takes three lines, and equal modules (paper-17's)
+  // share one row, which matters when a solve finds the caches cold.
   std::vector<Pose2> transforms_;
-  std::vector<size_t> num_states_;  // per module
+  std::vector<size_t> row_states_;     // per row: the states it holds
+  std::vector<size_t> transform_row_;  // per module
+  std::vector<size_t> num_states_;     // per module
 };
 
 }  // namespace densik
