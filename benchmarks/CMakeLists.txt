@@ -10,6 +10,12 @@ target_link_libraries(densik-microbench PRIVATE densik::core benchmark::benchmar
 target_compile_definitions(densik-microbench PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
 
+# Greedy solves on cold caches, for cachegrind (benchmarks/cold_solve.cc).
+add_executable(densik-coldsolve cold_solve.cc)
+target_link_libraries(densik-coldsolve PRIVATE densik::core CLI11::CLI11)
+target_compile_definitions(densik-coldsolve PRIVATE
+  DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
+
 # A Solve answer's encoding and decoding (server/convert.h and the client library), without
 # the transport.
 if(DENSIK_BUILD_SERVER)

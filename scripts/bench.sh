@@ -11,7 +11,7 @@ OUT=build/bench
 mkdir -p "$OUT"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDENSIK_BUILD_TESTS=OFF > /dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target densik-sim densik-microbench \
-  densik-wirebench
+  densik-wirebench densik-coldsolve
 
 SIM="$BUILD_DIR/benchmarks/densik-sim"
 MAPS=(tests/data/bench/map_100{0,1,2,3,4}.yaml)
@@ -42,3 +42,21 @@ echo "== A Solve answer's encoding and decoding (densik-wirebench)"
 "$BUILD_DIR/benchmarks/densik-wirebench" --benchmark_repetitions=5 \
   --benchmark_report_aggregates_only=true --benchmark_out="$OUT/wirebench.json" \
   --benchmark_out_format=json
+
+echo "== Greedy ABC solves on cold caches (densik-coldsolve)"
+COLD="$BUILD_DIR/benchmarks/densik-coldsolve"
+"$COLD" --solves 2000
+if command -v valgrind > /dev/null && [ "${1:-}" != "--quick" ]; then
+  # Read misses of one cold solve: the difference of 1200 and 200 solves, over 1000.
+  for n in 200 1200; do
+    valgrind --tool=cachegrind --cache-sim=yes --D1=49152,12,64 --LL=2097152,16,64 \
+      --I1=32768,8,64 --cachegrind-out-file=/dev/null "$COLD" --solves "$n" \
+      > "$OUT/coldsolve-cachegrind-$n.txt" 2>&1
+  done
+  rd() { sed -n "s/.*$1 *misses: *[0-9,]* *( *\([0-9,]*\) rd.*/\1/p" "$2" | tr -d ,; }
+  for level in D1 LLd; do
+    a=$(rd "$level" "$OUT/coldsolve-cachegrind-200.txt")
+    b=$(rd "$level" "$OUT/coldsolve-cachegrind-1200.txt")
+    echo "$level read misses per cold solve: $(( (b - a) / 1000 ))"
+  done
+fi
