@@ -38,40 +38,48 @@ double MaxObstacleFactor(const SectorWeights& w, Avoidance avoidance) {
   return std::max(1.0, 1.0 / smallest);
 }
 
+// Whether the modules' state transforms are the same doubles, state by state.
+bool SameTransforms(const Module& a, const Module& b) {
+  if (a.states.size() != b.states.size()) return false;
+  for (size_t s = 0; s < a.states.size(); ++s) {
+    const Pose2& u = a.states[s].transform;
+    const Pose2& v = b.states[s].transform;
+    if (u.x() != v.x() || u.y() != v.y() || u.theta() != v.theta() ||
+        u.cos_theta() != v.cos_theta() || u.sin_theta() != v.sin_theta()) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
     : manipulator_(manipulator), densities_(densities) {
   for (const Module& m : manipulator.modules())
     max_states_ = std::max(max_states_, m.states.size());
-  auto same_pose = [](const Pose2& a, const Pose2& b) {
-    return a.x() == b.x() && a.y() == b.y() && a.theta() == b.theta() &&
-           a.cos_theta() == b.cos_theta() && a.sin_theta() == b.sin_theta();
-  };
-  for (int i = 0; i < manipulator.num_modules(); ++i) {
+  const int p = manipulator.num_modules();
+  for (int i = 0; i < p; ++i) {
     const std::vector<ModuleState>& states = manipulator.module(i).states;
     num_states_.push_back(states.size());
-    // The row of an earlier module with the same transforms, else a new row.
-    const size_t rows = row_states_.size();
-    size_t row = 0;
-    for (; row < rows; ++row) {
-      if (row_states_[row] != states.size()) continue;
-      const Pose2* const existing = &transforms_[row * max_states_];
-      size_t s = 0;
-      while (s < states.size() && same_pose(existing[s], states[s].transform)) ++s;
-      if (s == states.size()) break;
+    // The row of an earlier module with bit-identical transforms (so that answers do not
+    // change), else a new row. Module::SameStatesAs compares within a tolerance, and bodies.
+    const size_t rows = transforms_.size() / max_states_;
+    size_t row = rows;
+    for (int j = 0; j < i && row == rows; ++j) {
+      if (SameTransforms(manipulator.module(j), manipulator.module(i))) {
+        row = transform_row_[static_cast<size_t>(j)];
+      }
     }
     if (row == rows) {
       transforms_.resize(transforms_.size() + max_states_);
-      row_states_.push_back(states.size());
       for (size_t s = 0; s < states.size(); ++s) {
         transforms_[row * max_states_ + s] = states[s].transform;
       }
     }
     transform_row_.push_back(row);
   }
-  if (manipulator.num_modules() > 1 &&
-      densities.model_fingerprint() != ModelFingerprint(manipulator)) {
+  if (p > 1 && densities.model_fingerprint() != ModelFingerprint(manipulator)) {
     throw std::invalid_argument("solver: the densities were built for another manipulator (" +
                                 std::to_string(densities.num_modules()) + " modules) than " +
                                 manipulator.name());

@@ -76,7 +76,6 @@ class Solver {
   // cache line apart; here a row of five takes three lines, and equal modules (paper-17's)
   // share one row, which matters when a solve finds the caches cold.
   std::vector<Pose2> transforms_;
-  std::vector<size_t> row_states_;     // per row: the states it holds
   std::vector<size_t> transform_row_;  // per module
   std::vector<size_t> num_states_;     // per module
 };
