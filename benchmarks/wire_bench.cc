@@ -1,7 +1,9 @@
-// Google Benchmark of a Solve answer's way over the wire, without the transport: the server
+// Google Benchmark of a Solve's way over the wire, without the transport. Answers: the server
 // fills a SolveResponse from a solution (server/convert.h), serializes it, the client parses it
 // into an arena message and converts it back (densik::ToSolveResult); once per answer and for
 // a SolveBatch of 1000. Solutions: the greedy ABC pass on the paper benchmark's map_1000.
+// Requests: the server parses a request by map_id and validates it into a query
+// (ToSolveQuery, ToBatchQuery); once per Solve and for a SolveBatch of 1000.
 // Data: tests/data/bench (DENSIK_BENCH_DATA_DIR).
 #include <benchmark/benchmark.h>
 #include <google/protobuf/arena.h>
@@ -21,6 +23,7 @@ namespace {
 
 struct Answers {
   std::vector<densik::Solution> solutions;
+  std::vector<densik::Pose2> targets;  // the 1000 solved, in order
   Answers() {
     const densik::Manipulator manipulator = densik::MakePaperManipulator(17);
     const densik::SectionDensities densities = densik::SectionDensities::Build(manipulator);
@@ -31,7 +34,8 @@ struct Answers {
     const std::vector<densik::Pose2> targets =
         densik::LoadTargetsCsv(std::string(DENSIK_BENCH_DATA_DIR) + "/targets.csv");
     for (size_t k = 0; k < 1000; ++k) {
-      solutions.push_back(solver.Solve(targets[k * targets.size() / 1000], &field, {}));
+      this->targets.push_back(targets[k * targets.size() / 1000]);
+      solutions.push_back(solver.Solve(this->targets.back(), &field, {}));
     }
   }
 };
@@ -88,6 +92,60 @@ void BM_BatchAnswerRoundTrip(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(wire.size());
 }
 BENCHMARK(BM_BatchAnswerRoundTrip)->Unit(benchmark::kMicrosecond);
+
+// A map_id request as the client library sends it: ABC, the fast preset.
+densik::ObstacleMap ById() {
+  return densik::ObstacleMap(
+      densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
+}
+
+// One Solve request: server-side parse and validation.
+void BM_SolveRequestToQuery(benchmark::State& state) {
+  const Answers& a = Shared();
+  densik::SolveSettings settings;
+  settings.preset = densik::v1::SEARCH_PRESET_FAST;
+  const densik::ObstacleMap map = ById();
+  std::vector<std::string> wires;
+  for (const densik::Pose2& t : a.targets) {
+    wires.push_back(densik::MakeSolveRequest(t, map, settings).SerializeAsString());
+  }
+  const densik::server::RequestLimits limits;
+  size_t i = 0;
+  for (auto _ : state) {
+    google::protobuf::Arena arena;
+    auto* request = google::protobuf::Arena::CreateMessage<densik::v1::SolveRequest>(&arena);
+    if (!request->ParseFromString(wires[i])) state.SkipWithError("parse failed");
+    i = (i + 1) % wires.size();
+    densik::server::SolveQuery query;
+    if (!densik::server::ToSolveQuery(*request, limits, &query).ok()) {
+      state.SkipWithError("rejected");
+    }
+    benchmark::DoNotOptimize(query);
+  }
+}
+BENCHMARK(BM_SolveRequestToQuery)->Unit(benchmark::kMicrosecond);
+
+// A SolveBatch request of 1000 targets: server-side parse and validation.
+void BM_BatchRequestToQuery(benchmark::State& state) {
+  const Answers& a = Shared();
+  densik::SolveSettings settings;
+  settings.preset = densik::v1::SEARCH_PRESET_FAST;
+  const std::string wire =
+      densik::MakeSolveBatchRequest(a.targets, ById(), settings).SerializeAsString();
+  const densik::server::RequestLimits limits;
+  for (auto _ : state) {
+    google::protobuf::Arena arena;
+    auto* request = google::protobuf::Arena::CreateMessage<densik::v1::SolveBatchRequest>(&arena);
+    if (!request->ParseFromString(wire)) state.SkipWithError("parse failed");
+    densik::server::BatchQuery query;
+    if (!densik::server::ToBatchQuery(*request, limits, &query).ok()) {
+      state.SkipWithError("rejected");
+    }
+    benchmark::DoNotOptimize(query);
+  }
+  state.counters["bytes"] = static_cast<double>(wire.size());
+}
+BENCHMARK(BM_BatchRequestToQuery)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -44,13 +44,25 @@ grpc::Status ToObstacles(const Request& request, const RequestLimits& limits, bo
 
 }  // namespace
 
-grpc::Status ToPose(const v1::Pose2D& pose, const std::string& field, Pose2* out) {
+namespace {
+
+// `field()` gives the pose's path in the request. It is called only to name a bad value, so
+// that a valid pose costs no string: a SolveBatch checks thousands of them.
+template <typename FieldName>
+grpc::Status ToPoseNamed(const v1::Pose2D& pose, const FieldName& field, Pose2* out) {
   for (auto [value, name] :
        {std::pair{pose.x(), ".x"}, {pose.y(), ".y"}, {pose.theta(), ".theta"}}) {
-    if (grpc::Status s = CheckFinite(value, field + name); !s.ok()) return s;
+    if (!std::isfinite(value)) return CheckFinite(value, field() + name);
   }
   *out = Pose2(pose.x(), pose.y(), pose.theta());
   return grpc::Status::OK;
+}
+
+}  // namespace
+
+grpc::Status ToPose(const v1::Pose2D& pose, std::string_view field, Pose2* out) {
+  return ToPoseNamed(
+      pose, [field] { return std::string(field); }, out);
 }
 
 grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
@@ -238,8 +250,9 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
   }
   out->targets.resize(static_cast<size_t>(request.targets_size()));
   for (int k = 0; k < request.targets_size(); ++k) {
-    if (grpc::Status s = ToPose(request.targets(k), fmt::format("targets[{}]", k),
-                                &out->targets[static_cast<size_t>(k)]);
+    if (grpc::Status s = ToPoseNamed(
+            request.targets(k), [k] { return fmt::format("targets[{}]", k); },
+            &out->targets[static_cast<size_t>(k)]);
         !s.ok()) {
       return s;
     }

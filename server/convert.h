@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <grpcpp/support/status.h>
@@ -68,7 +69,7 @@ struct BatchQuery {
 };
 
 /// @param field the field's path in the request, used in error messages.
-grpc::Status ToPose(const v1::Pose2D& pose, const std::string& field, Pose2* out);
+grpc::Status ToPose(const v1::Pose2D& pose, std::string_view field, Pose2* out);
 
 /// Validates and converts a grid: finite origin, finite resolution > 0, width * height within
 /// the cell limit, and so the grid padded by the sector arms (RESOURCE_EXHAUSTED), and equal to
