@@ -23,6 +23,18 @@ grpc::Status CheckFinite(double value, const std::string& field) {
   return Invalid(field, fmt::format("must be finite, got {}", value));
 }
 
+// `field()` gives the pose's path in the request. It is called only to name a bad value, so
+// that a valid pose costs no string: a SolveBatch checks thousands of them.
+template <typename FieldName>
+grpc::Status ToPoseNamed(const v1::Pose2D& pose, const FieldName& field, Pose2* out) {
+  for (auto [value, name] :
+       {std::pair{pose.x(), ".x"}, {pose.y(), ".y"}, {pose.theta(), ".theta"}}) {
+    if (!std::isfinite(value)) return CheckFinite(value, field() + name);
+  }
+  *out = Pose2(pose.x(), pose.y(), pose.theta());
+  return grpc::Status::OK;
+}
+
 // The oneof shared by SolveRequest and SolveBatchRequest.
 template <typename Request>
 grpc::Status ToObstacles(const Request& request, const RequestLimits& limits, bool outside_occupied,
@@ -40,22 +52,6 @@ grpc::Status ToObstacles(const Request& request, const RequestLimits& limits, bo
       return grpc::Status::OK;
   }
   return Invalid("obstacles", "unknown oneof case");
-}
-
-}  // namespace
-
-namespace {
-
-// `field()` gives the pose's path in the request. It is called only to name a bad value, so
-// that a valid pose costs no string: a SolveBatch checks thousands of them.
-template <typename FieldName>
-grpc::Status ToPoseNamed(const v1::Pose2D& pose, const FieldName& field, Pose2* out) {
-  for (auto [value, name] :
-       {std::pair{pose.x(), ".x"}, {pose.y(), ".y"}, {pose.theta(), ".theta"}}) {
-    if (!std::isfinite(value)) return CheckFinite(value, field() + name);
-  }
-  *out = Pose2(pose.x(), pose.y(), pose.theta());
-  return grpc::Status::OK;
 }
 
 }  // namespace
