@@ -17,31 +17,15 @@ BUILD_DIR=${BUILD_DIR:-build/release}
 SERVER=$BUILD_DIR/server/densik-server
 LOADTEST=$BUILD_DIR/client/densik-loadtest
 MAP=tests/data/bench/map_1000.yaml
-for tool in "$SERVER" "$LOADTEST"; do
-  [ -x "$tool" ] || { echo "loadbench: $tool not built (BUILD_DIR=$BUILD_DIR)" >&2; exit 2; }
-done
-WORK=$(mktemp -d)
-OUT_DIR=${OUT_DIR:-$WORK}
-mkdir -p "$OUT_DIR"
-server_pid=""
-cleanup() {
-  if [ -n "$server_pid" ]; then kill "$server_pid" 2>/dev/null || true; wait "$server_pid" || true; fi
-  rm -rf "$WORK/cache"
-}
-trap cleanup EXIT
+SCRIPT=loadbench
+# shellcheck source=scripts/local-server.sh
+source scripts/local-server.sh
 
 for run in $(seq 1 "$RUNS"); do
   log=$WORK/server-$run.log
   "$SERVER" --listen 127.0.0.1:0 --metrics "" --cache-dir "$WORK/cache" >"$log" 2>&1 &
   server_pid=$!
-  port=""
-  for _ in $(seq 1 300); do  # at most 60 s to SERVING and its search tables
-    port=$(sed -n 's/.*SERVING on port \([0-9]*\).*/\1/p' "$log" | head -1)
-    [ -n "$port" ] && grep -q "search tables ready" "$log" && break
-    kill -0 "$server_pid" 2>/dev/null || { cat "$log" >&2; exit 1; }
-    sleep 0.2
-  done
-  grep -q "search tables ready" "$log" || { echo "loadbench: no search tables after 60 s" >&2; exit 1; }
+  wait_for_server "$log" "search tables ready" 60  # their build competes with the load
   target=127.0.0.1:$port
   echo "== run $run of $RUNS (server pid $server_pid, port $port, load $(cut -d' ' -f1 /proc/loadavg))"
   timeout 300 "$LOADTEST" --server "$target" --method solve --concurrency 1 --requests 10000 \

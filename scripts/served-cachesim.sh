@@ -22,29 +22,17 @@ LL=${LL:-524288,8,64}
 SERVER=$BUILD_DIR/server/densik-server
 LOADTEST=$BUILD_DIR/client/densik-loadtest
 MAP=tests/data/bench/map_1000.yaml
-for tool in "$SERVER" "$LOADTEST"; do
-  [ -x "$tool" ] || { echo "served-cachesim: $tool not built (BUILD_DIR=$BUILD_DIR)" >&2; exit 2; }
-done
 command -v callgrind_control > /dev/null ||
   { echo "served-cachesim: needs valgrind (apt-get install valgrind)" >&2; exit 2; }
-WORK=$(mktemp -d)
-OUT_DIR=${OUT_DIR:-$WORK}
-mkdir -p "$OUT_DIR"
-server_pid=""
-cleanup() {
-  if [ -n "$server_pid" ]; then kill "$server_pid" 2>/dev/null || true; wait "$server_pid" || true; fi
-  rm -rf "$WORK/cache"
-}
-trap cleanup EXIT
+SCRIPT=served-cachesim
+# shellcheck source=scripts/local-server.sh
+source scripts/local-server.sh
 
 # The density cache is written by a native start first: built under valgrind it would take
 # minutes. The reachability table is built at every start (about 40 s under valgrind).
 "$SERVER" --listen 127.0.0.1:0 --metrics "" --cache-dir "$WORK/cache" > "$WORK/native.log" 2>&1 &
 server_pid=$!
-for _ in $(seq 1 300); do
-  grep -q "SERVING on port" "$WORK/native.log" && break
-  sleep 0.2
-done
+wait_for_server "$WORK/native.log" "SERVING on port" 60
 kill "$server_pid"
 wait "$server_pid" || true
 
@@ -53,13 +41,7 @@ valgrind --tool=callgrind --cache-sim=yes --I1=32768,8,64 --D1=32768,8,64 --LL="
   --callgrind-out-file="$OUT_DIR/callgrind.out" \
   "$SERVER" --listen 127.0.0.1:0 --metrics "" --cache-dir "$WORK/cache" > "$log" 2>&1 &
 server_pid=$!
-for _ in $(seq 1 900); do  # at most 180 s to the search tables
-  grep -q "search tables ready" "$log" && break
-  kill -0 "$server_pid" 2>/dev/null || { cat "$log" >&2; exit 1; }
-  sleep 0.2
-done
-grep -q "search tables ready" "$log" || { echo "served-cachesim: no search tables" >&2; exit 1; }
-port=$(sed -n 's/.*SERVING on port \([0-9]*\).*/\1/p' "$log" | head -1)
+wait_for_server "$log" "search tables ready" 180  # the reachability table: ~40 s here
 run() {  # METHOD CALLS
   timeout 900 "$LOADTEST" --server "127.0.0.1:$port" --method "$1" --concurrency 1 \
     --requests "$2" --warmup 10 --map "$MAP" > "$WORK/$1.txt" 2>&1 ||
