@@ -59,12 +59,20 @@ kill "$server_pid"
 wait "$server_pid" || true
 server_pid=""
 
-# Dumps are numbered in order: .1 the Solve calls, .2 the Ping calls. Each method's run also
-# counts its own setup (one PutObstacleMap, a few Solves, the warm-up of 10): under 3% of it.
+# Each dump names the method it was taken after ("Trigger: dump solve"). Each method's run
+# also counts its own setup (one PutObstacleMap, a few Solves, the warm-up of 10): under 3%.
 /usr/bin/python3 - "$OUT_DIR/callgrind.out" "$CALLS" "$LL" <<'PY'
-import re, subprocess, sys
+import glob, re, subprocess, sys
 
 base, calls, ll = sys.argv[1], int(sys.argv[2]) + 10, sys.argv[3]
+
+def dump_of(method):
+    for path in glob.glob(base + ".*"):
+        with open(path) as f:
+            if any(line.strip() == f"desc: Trigger: dump {method}" for line in f):
+                return path
+    sys.exit(f"served-cachesim: no callgrind dump for {method}")
+
 EVENTS = ["Ir", "I1mr", "ILmr", "D1mr", "DLmr"]
 
 def load(path):
@@ -99,9 +107,9 @@ def category(name):
     return "gRPC and the rest"
 
 per_method = {}
-for method, suffix in (("Solve", ".1"), ("Ping", ".2")):
+for method in ("Solve", "Ping"):
     sums = {}
-    for name, values in load(base + suffix).items():
+    for name, values in load(dump_of(method.lower())).items():
         c = category(name)
         if c:
             sums[c] = [a + b / calls for a, b in zip(sums.get(c, [0.0] * 5), values)]
