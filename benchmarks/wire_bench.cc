@@ -93,21 +93,24 @@ void BM_BatchAnswerRoundTrip(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchAnswerRoundTrip)->Unit(benchmark::kMicrosecond);
 
-// A map_id request as the client library sends it: ABC, the fast preset.
+// A map_id request as the client library sends it: map_1000 by id, ABC, the fast preset.
 densik::ObstacleMap ById() {
   return densik::ObstacleMap(
       densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
+}
+densik::SolveSettings Fast() {
+  densik::SolveSettings settings;
+  settings.preset = densik::v1::SEARCH_PRESET_FAST;
+  return settings;
 }
 
 // One Solve request: server-side parse and validation.
 void BM_SolveRequestToQuery(benchmark::State& state) {
   const Answers& a = Shared();
-  densik::SolveSettings settings;
-  settings.preset = densik::v1::SEARCH_PRESET_FAST;
   const densik::ObstacleMap map = ById();
   std::vector<std::string> wires;
   for (const densik::Pose2& t : a.targets) {
-    wires.push_back(densik::MakeSolveRequest(t, map, settings).SerializeAsString());
+    wires.push_back(densik::MakeSolveRequest(t, map, Fast()).SerializeAsString());
   }
   const densik::server::RequestLimits limits;
   size_t i = 0;
@@ -128,10 +131,8 @@ BENCHMARK(BM_SolveRequestToQuery)->Unit(benchmark::kMicrosecond);
 // A SolveBatch request of 1000 targets: server-side parse and validation.
 void BM_BatchRequestToQuery(benchmark::State& state) {
   const Answers& a = Shared();
-  densik::SolveSettings settings;
-  settings.preset = densik::v1::SEARCH_PRESET_FAST;
   const std::string wire =
-      densik::MakeSolveBatchRequest(a.targets, ById(), settings).SerializeAsString();
+      densik::MakeSolveBatchRequest(a.targets, ById(), Fast()).SerializeAsString();
   const densik::server::RequestLimits limits;
   for (auto _ : state) {
     google::protobuf::Arena arena;
