@@ -30,10 +30,12 @@ foreach(proto IN LISTS DENSIK_PROTOS)
   list(APPEND DENSIK_PROTO_SOURCES ${outputs})
 endforeach()
 
-# densik/v1/wire_enums.h(.cc): the core enums to and from their wire values, shared by the
-# server, the client library and the tools (hence densik::core, for the enums' header);
+# densik/v1/wire_enums.h(.cc): the core enums to and from their wire values, and
+# densik/v1/wire_geometry.h(.cc): core poses and grids as messages, shared by the server, the
+# client library and the tools (hence densik::core, for the core types' headers);
 # densik/v1/arena_options.h: the protobuf arena settings of server and client.
-add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES} densik/v1/wire_enums.cc)
+add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES} densik/v1/wire_enums.cc
+                        densik/v1/wire_geometry.cc)
 add_library(densik::proto ALIAS densik_proto)
 # SYSTEM: the generated headers are not ours to keep warning-free under -Wpedantic.
 target_include_directories(densik_proto SYSTEM PUBLIC ${DENSIK_PROTO_OUT})

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "densik/v1/wire_enums.h"
+#include "densik/v1/wire_geometry.h"
 
 namespace densik::server {
 
@@ -261,12 +262,6 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
 }
 
-void FromPose(const Pose2& pose, v1::Pose2D* out) {
-  out->set_x(pose.x());
-  out->set_y(pose.y());
-  out->set_theta(pose.theta());
-}
-
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out) {
   out->mutable_states()->Assign(solution.states.begin(), solution.states.end());
   google::protobuf::RepeatedField<double>& frames = *out->mutable_frames();
@@ -278,7 +273,7 @@ void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveRespon
     frames.AddAlreadyReserved(frame.y());
     frames.AddAlreadyReserved(frame.theta());
   }
-  FromPose(solution.end_effector, out->mutable_end_effector());
+  wire::ToWire(solution.end_effector, out->mutable_end_effector());
   out->set_error(solution.error);
   out->set_collision_free(solution.collision_free);
   out->set_converged(solution.converged);
@@ -304,13 +299,13 @@ v1::Verdict ToProtoVerdict(Verdict verdict) {
 void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
                      bool is_default, v1::Manipulator* out) {
   out->set_name(manipulator.name());
-  FromPose(manipulator.base(), out->mutable_base());
+  wire::ToWire(manipulator.base(), out->mutable_base());
   for (const Module& module : manipulator.modules()) {
     v1::Module* m = out->add_modules();
     m->set_kind(module.kind);
     for (const ModuleState& state : module.states) {
       v1::ModuleState* s = m->add_states();
-      FromPose(state.transform, s->mutable_transform());
+      wire::ToWire(state.transform, s->mutable_transform());
       for (const Eigen::Vector2d& p : state.body) {
         v1::Point2D* q = s->add_body();
         q->set_x(p.x());
@@ -323,17 +318,6 @@ void FromManipulator(const Manipulator& manipulator, const SectionDensities& den
   out->mutable_density_grid()->set_orientation_bins(densities.spec().orientation_bins);
   out->set_density_bytes(densities.memory_bytes());
   out->set_is_default(is_default);
-}
-
-v1::OccupancyGrid FromGrid(const OccupancyGrid& grid) {
-  v1::OccupancyGrid out;
-  out.mutable_origin()->set_x(grid.origin().x());
-  out.mutable_origin()->set_y(grid.origin().y());
-  out.set_resolution(grid.resolution());
-  out.set_width(static_cast<uint32_t>(grid.width()));
-  out.set_height(static_cast<uint32_t>(grid.height()));
-  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
-  return out;
 }
 
 }  // namespace densik::server

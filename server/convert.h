@@ -94,17 +94,11 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
 grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
                           BatchQuery* out);
 
-void FromPose(const Pose2& pose, v1::Pose2D* out);
-
 /// Fills a response from a solution and its outcome.
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out);
 
 /// The wire value of a verdict.
 v1::Verdict ToProtoVerdict(Verdict verdict);
-
-/// A core grid on the wire (for tools and tests that send maps): origin, resolution, size and
-/// the cells as 0/1 bytes.
-v1::OccupancyGrid FromGrid(const OccupancyGrid& grid);
 
 /// Describes a manipulator and its densities.
 void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,

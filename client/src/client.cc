@@ -16,6 +16,7 @@
 #include "densik/map_digest.h"
 #include "densik/v1/arena_options.h"
 #include "densik/v1/wire_enums.h"
+#include "densik/v1/wire_geometry.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 
 namespace densik {
@@ -424,24 +425,13 @@ ObstacleMap ObstacleMap::WithTransfer(MapTransfer transfer) const {
   return copy;
 }
 
-v1::OccupancyGrid ToProtoGrid(const OccupancyGrid& grid) {
-  v1::OccupancyGrid out;
-  out.mutable_origin()->set_x(grid.origin().x());
-  out.mutable_origin()->set_y(grid.origin().y());
-  out.set_resolution(grid.resolution());
-  out.set_width(static_cast<uint32_t>(grid.width()));
-  out.set_height(static_cast<uint32_t>(grid.height()));
-  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
-  return out;
-}
+v1::OccupancyGrid ToProtoGrid(const OccupancyGrid& grid) { return wire::ToWire(grid); }
 
 v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,
                                   const SolveSettings& settings) {
   v1::SolveRequest request;
   request.set_manipulator(settings.manipulator);
-  request.mutable_target()->set_x(target.x());
-  request.mutable_target()->set_y(target.y());
-  request.mutable_target()->set_theta(target.theta());
+  wire::ToWire(target, request.mutable_target());
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
   return request;
@@ -452,12 +442,7 @@ v1::SolveBatchRequest MakeSolveBatchRequest(std::span<const Pose2> targets, cons
   v1::SolveBatchRequest request;
   request.set_manipulator(settings.manipulator);
   request.mutable_targets()->Reserve(static_cast<int>(targets.size()));
-  for (const Pose2& target : targets) {
-    v1::Pose2D* pose = request.add_targets();
-    pose->set_x(target.x());
-    pose->set_y(target.y());
-    pose->set_theta(target.theta());
-  }
+  for (const Pose2& target : targets) wire::ToWire(target, request.add_targets());
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
   return request;

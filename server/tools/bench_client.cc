@@ -25,6 +25,7 @@
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
 #include "densik/v1/wire_enums.h"
+#include "densik/v1/wire_geometry.h"
 #include "option_names.h"
 #include "tls_flags.h"
 
@@ -49,17 +50,6 @@ double Percentile(std::vector<double> v, double q) {
   const size_t lo = static_cast<size_t>(std::floor(rank));
   const size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-v1::OccupancyGrid ToProto(const densik::OccupancyGrid& grid) {
-  v1::OccupancyGrid out;
-  out.mutable_origin()->set_x(grid.origin().x());
-  out.mutable_origin()->set_y(grid.origin().y());
-  out.set_resolution(grid.resolution());
-  out.set_width(static_cast<uint32_t>(grid.width()));
-  out.set_height(static_cast<uint32_t>(grid.height()));
-  out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));
-  return out;
 }
 
 bool SameAsCore(const v1::SolveResponse& r, const densik::Solution& s) {
@@ -145,7 +135,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> map_ids;
   for (size_t m = 0; m < maps.size(); ++m) {
     v1::PutObstacleMapRequest put;
-    *put.mutable_grid() = ToProto(maps[m]);
+    *put.mutable_grid() = densik::wire::ToWire(maps[m]);
     v1::PutObstacleMapResponse id;
     const grpc::Status s = stub->PutObstacleMap(Context(30).get(), put, &id);
     if (!s.ok()) {
@@ -181,9 +171,7 @@ int main(int argc, char** argv) {
     for (size_t m = 0; m < maps.size(); ++m) {
       for (const densik::Pose2& target : targets_per_map[m]) {
         v1::SolveRequest request;
-        request.mutable_target()->set_x(target.x());
-        request.mutable_target()->set_y(target.y());
-        request.mutable_target()->set_theta(target.theta());
+        densik::wire::ToWire(target, request.mutable_target());
         request.mutable_options()->set_avoidance(densik::wire::ToWire(variant.core));
         // The paper's pass, whatever the server's default preset: the in-process comparison
         // (--verify) runs the core Solver.

@@ -1,6 +1,8 @@
 // A Solve answer on the wire: the server's conversion (server/convert.h) and the client's
 // (densik::ToSolveResult) give back every figure of the solution exactly, the frames travel
 // packed in field 12, and a malformed frames field cannot make the client read past its end.
+// The other way, the poses and grids a client sends (densik/v1/wire_geometry.h) arrive as the
+// server reads them (ToPose, ToGrid) unchanged.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -10,6 +12,7 @@
 #include "convert.h"
 #include "densik/client.h"
 #include "densik/manipulator.h"
+#include "densik/v1/wire_geometry.h"
 
 namespace densik {
 namespace {
@@ -26,6 +29,36 @@ Solution SomeSolution() {
   s.converged = false;
   s.solve_time = std::chrono::nanoseconds(4321);
   return s;
+}
+
+TEST(RequestWireTest, PosesAndGridsArriveAsSent) {
+  const Pose2 target(16.25, -3.5, -2.75);
+  Pose2 read;
+  ASSERT_TRUE(server::ToPose(wire::ToWire(target), "target", &read).ok());
+  EXPECT_EQ(read.x(), target.x());
+  EXPECT_EQ(read.y(), target.y());
+  EXPECT_EQ(read.theta(), target.theta());
+
+  // Not square, and an origin off zero.
+  const std::vector<uint8_t> cells = {0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 0, 1};
+  const OccupancyGrid grid({-1.5, 2.25}, 0.125, 4, 3, cells, /*outside_occupied=*/false);
+  const v1::OccupancyGrid sent = wire::ToWire(grid);
+  EXPECT_EQ(sent.origin().x(), -1.5);
+  EXPECT_EQ(sent.origin().y(), 2.25);
+  EXPECT_EQ(sent.resolution(), 0.125);
+  EXPECT_EQ(sent.width(), 4u);
+  EXPECT_EQ(sent.height(), 3u);
+  EXPECT_EQ(sent.cells(), std::string(cells.begin(), cells.end()));
+  OccupancyGrid received;
+  ASSERT_TRUE(
+      server::ToGrid(sent, "grid", server::RequestLimits{}, /*outside_occupied=*/true, &received)
+          .ok());
+  EXPECT_EQ(received.origin(), grid.origin());
+  EXPECT_EQ(received.resolution(), grid.resolution());
+  EXPECT_EQ(received.width(), grid.width());
+  EXPECT_EQ(received.height(), grid.height());
+  EXPECT_EQ(received.cells(), grid.cells());
+  EXPECT_TRUE(received.outside_occupied());  // the request's flag, not the grid's
 }
 
 TEST(AnswerWireTest, EveryFigureSurvivesTheRoundTripExactly) {

@@ -1,7 +1,7 @@
 // libFuzzer target: the map_server reader (core/map_io.h) on arbitrary YAML text and PGM bytes.
 // The input is the YAML text, a NUL byte, then the PGM bytes (no NUL: YAML only, with an empty
 // image). Every malformed input must give FormatError, nothing else; an accepted map must become
-// a grid of the image's size, and then take the path of a map a client sends (FromGrid, the
+// a grid of the image's size, and then take the path of a map a client sends (wire::ToWire, the
 // server's ToGrid limits, an ObstacleField for paper-4 and one solve).
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +12,7 @@
 #include "convert.h"
 #include "densik/collision.h"
 #include "densik/map_io.h"
+#include "densik/v1/wire_geometry.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -66,8 +67,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The path of a map file that densik-cli sends to the server.
   densik::server::Engine& engine = densik::fuzz::FuzzEngine();
   densik::OccupancyGrid received;
-  const grpc::Status s = densik::server::ToGrid(densik::server::FromGrid(grid), "grid",
-                                                engine.limits(), false, &received);
+  const grpc::Status s =
+      densik::server::ToGrid(densik::wire::ToWire(grid), "grid", engine.limits(), false, &received);
   if (!s.ok()) {
     DENSIK_FUZZ_CHECK(s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
                       s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED);

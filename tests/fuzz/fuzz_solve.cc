@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "convert.h"
+#include "densik/v1/wire_geometry.h"
 #include "fuzz_support.h"
 
 namespace {
@@ -23,7 +24,7 @@ server::Digest known_id;
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   server::Engine& engine = densik::fuzz::FuzzEngine();
   densik::v1::PutObstacleMapRequest put;
-  *put.mutable_grid() = server::FromGrid(KnownGrid(false));
+  *put.mutable_grid() = densik::wire::ToWire(KnownGrid(false));
   densik::v1::PutObstacleMapResponse response;
   DENSIK_FUZZ_CHECK(engine.PutObstacleMap(put, &response).ok());
   DENSIK_FUZZ_CHECK(server::ToMapId(response.map_id(), "map_id", &known_id).ok());

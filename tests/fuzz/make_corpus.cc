@@ -12,6 +12,7 @@
 #include "densik/manipulator.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
+#include "densik/v1/wire_geometry.h"
 #include "density_cache.h"
 #include "fuzz_support.h"
 
@@ -19,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace v1 = densik::v1;
-using densik::server::FromGrid;
+using densik::wire::ToWire;
 
 fs::path root;
 
@@ -56,7 +57,7 @@ void SolveSeeds() {
   six.mutable_options()->set_tolerance(0.05);
   Write(t, "paper6_tolerance", six.SerializeAsString());
   v1::SolveRequest grid = r;
-  *grid.mutable_grid() = FromGrid(SmallGrid());
+  *grid.mutable_grid() = ToWire(SmallGrid());
   for (v1::Avoidance a :
        {v1::AVOIDANCE_NONE, v1::AVOIDANCE_A, v1::AVOIDANCE_AB, v1::AVOIDANCE_ABC}) {
     grid.mutable_options()->set_avoidance(a);
@@ -108,7 +109,7 @@ void BatchSeeds() {
   for (int k = 0; k < 6; ++k) SetPose(r.add_targets(), 0.5 * k - 1.0, 1.5 - 0.4 * k, 0.2 * k);
   Write(t, "free_space", r.SerializeAsString());
   v1::SolveBatchRequest grid = r;
-  *grid.mutable_grid() = FromGrid(SmallGrid());
+  *grid.mutable_grid() = ToWire(SmallGrid());
   grid.set_manipulator("paper-6");
   grid.mutable_options()->set_avoidance(v1::AVOIDANCE_AB);
   Write(t, "grid_paper6", grid.SerializeAsString());
@@ -131,16 +132,16 @@ void BatchSeeds() {
 void PutSeeds() {
   const std::string t = "put_obstacle_map";
   v1::PutObstacleMapRequest r;
-  *r.mutable_grid() = FromGrid(SmallGrid());
+  *r.mutable_grid() = ToWire(SmallGrid());
   Write(t, "small_grid", r.SerializeAsString());
-  *r.mutable_grid() = FromGrid(densik::fuzz::KnownGrid(false));
+  *r.mutable_grid() = ToWire(densik::fuzz::KnownGrid(false));
   Write(t, "known_grid", r.SerializeAsString());
-  *r.mutable_grid() = FromGrid(densik::OccupancyGrid(Eigen::Vector2d(3, 3), 1.0, 0, 0, {}));
+  *r.mutable_grid() = ToWire(densik::OccupancyGrid(Eigen::Vector2d(3, 3), 1.0, 0, 0, {}));
   Write(t, "empty_grid", r.SerializeAsString());
   v1::PutObstacleMapRequest bad;
   Write(t, "bad_no_grid", bad.SerializeAsString());
   bad = r;
-  *bad.mutable_grid() = FromGrid(SmallGrid());
+  *bad.mutable_grid() = ToWire(SmallGrid());
   bad.mutable_grid()->mutable_origin()->set_x(1e308);
   bad.mutable_grid()->set_resolution(1e306);
   Write(t, "bad_far_corner", bad.SerializeAsString());

@@ -35,7 +35,7 @@ class SearchServiceTest : public ::testing::Test {
 
   std::string PutMap() {
     v1::PutObstacleMapRequest request;
-    *request.mutable_grid() = ToProto(*map_);
+    *request.mutable_grid() = ToWire(*map_);
     v1::PutObstacleMapResponse response;
     EXPECT_TRUE(stub_->PutObstacleMap(Context().get(), request, &response).ok());
     return response.map_id();
@@ -48,7 +48,7 @@ class SearchServiceTest : public ::testing::Test {
 
   void ExpectServing() {
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto(Pose2(10.0, 3.0, 0.5));
+    *request.mutable_target() = ToWire(Pose2(10.0, 3.0, 0.5));
     v1::SolveResponse response;
     const grpc::Status s = Solve(request, &response);
     EXPECT_TRUE(s.ok()) << s.error_message();
@@ -83,7 +83,7 @@ TEST_F(SearchServiceTest, ExactFindsWhatGreedyMissesAndMatchesTheCoreSearcher) {
     const SearchResult expected = searcher_->Search(target, field_, in_process);
     if (expected.verdict == Verdict::kNotFound) continue;  // timed out in-process: no answer
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto(target);
+    *request.mutable_target() = ToWire(target);
     request.set_map_id(map_id);
     request.mutable_options()->set_preset(v1::SEARCH_PRESET_EXACT);
     request.mutable_options()->set_time_budget_ms(1000.0);
@@ -112,7 +112,7 @@ TEST_F(SearchServiceTest, DefaultPresetIsBalancedAndDeterministic) {
   for (size_t k = 7; k < targets.size() && compared < 100; k += 71) {
     if (map_->OccupiedAt(targets[k].translation())) continue;
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto(targets[k]);
+    *request.mutable_target() = ToWire(targets[k]);
     request.set_map_id(map_id);
     request.mutable_options()->set_time_budget_ms(1000.0);  // the node budget binds first
     v1::SolveResponse response;
@@ -131,7 +131,7 @@ TEST_F(SearchServiceTest, UnreachableTargetsAreProvedAndClassified) {
   // 16.5 units straight out, pointing back at the base.
   for (const v1::SearchPreset preset : {v1::SEARCH_PRESET_BALANCED, v1::SEARCH_PRESET_EXACT}) {
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto(Pose2(16.5, 0.0, 3.0));
+    *request.mutable_target() = ToWire(Pose2(16.5, 0.0, 3.0));
     request.mutable_options()->set_preset(preset);
     v1::SolveResponse response;
     ASSERT_TRUE(Solve(request, &response).ok());
@@ -141,7 +141,7 @@ TEST_F(SearchServiceTest, UnreachableTargetsAreProvedAndClassified) {
   }
   // Out of reach altogether: every preset proves it, the paper's pass included.
   v1::SolveRequest far;
-  *far.mutable_target() = ToProto(Pose2(30.0, 0.0, 0.0));
+  *far.mutable_target() = ToWire(Pose2(30.0, 0.0, 0.0));
   far.mutable_options()->set_preset(v1::SEARCH_PRESET_FAST);
   v1::SolveResponse response;
   ASSERT_TRUE(Solve(far, &response).ok());
@@ -152,8 +152,8 @@ TEST_F(SearchServiceTest, UnreachableTargetsAreProvedAndClassified) {
 TEST_F(SearchServiceTest, ModesAndParametersReachTheSearcher) {
   const Pose2 target(9.0, 5.0, 1.0);
   v1::SolveRequest request;
-  *request.mutable_target() = ToProto(target);
-  *request.mutable_grid() = ToProto(*map_);
+  *request.mutable_target() = ToWire(target);
+  *request.mutable_grid() = ToWire(*map_);
   request.mutable_options()->set_search_mode(v1::SEARCH_MODE_BEAM);
   request.mutable_options()->set_beam_width(4);
   request.mutable_options()->set_time_budget_ms(1000.0);
@@ -182,8 +182,8 @@ TEST_F(SearchServiceTest, TheDeadlineBoundsTheSearch) {
   }
   const OccupancyGrid ring({-1.05, -10.05}, 0.1, 200, 200, cells);
   v1::SolveRequest request;
-  *request.mutable_target() = ToProto(Pose2(10.0, 0.3, 0.5));
-  *request.mutable_grid() = ToProto(ring);
+  *request.mutable_target() = ToWire(Pose2(10.0, 0.3, 0.5));
+  *request.mutable_grid() = ToWire(ring);
   request.mutable_options()->set_preset(v1::SEARCH_PRESET_EXACT);
   request.mutable_options()->set_time_budget_ms(1000.0);
   v1::SolveResponse response;
@@ -238,13 +238,13 @@ TEST_F(SearchServiceTest, EverySearchFieldIsValidated) {
       grpc::Status s;
       if (batch) {
         v1::SolveBatchRequest request;
-        *request.add_targets() = ToProto(Pose2(5.0, 5.0, 0.0));
+        *request.add_targets() = ToWire(Pose2(5.0, 5.0, 0.0));
         c.set(request.mutable_options());
         v1::SolveBatchResponse response;
         s = stub_->SolveBatch(Context().get(), request, &response);
       } else {
         v1::SolveRequest request;
-        *request.mutable_target() = ToProto(Pose2(5.0, 5.0, 0.0));
+        *request.mutable_target() = ToWire(Pose2(5.0, 5.0, 0.0));
         c.set(request.mutable_options());
         v1::SolveResponse response;
         s = Solve(request, &response);

@@ -43,7 +43,7 @@ class ServiceTest : public ::testing::Test {
   // Registers the bench map and returns its id.
   std::string PutMap(const OccupancyGrid& grid) {
     v1::PutObstacleMapRequest request;
-    *request.mutable_grid() = ToProto(grid);
+    *request.mutable_grid() = ToWire(grid);
     v1::PutObstacleMapResponse response;
     const grpc::Status s = stub_->PutObstacleMap(Context().get(), request, &response);
     EXPECT_TRUE(s.ok()) << s.error_message();
@@ -113,7 +113,7 @@ TEST_F(ServiceTest, SolveInFreeSpaceEqualsCoreAndChecksOut) {
   for (size_t k = 0; k < targets_->size(); k += 97) {
     const Pose2& target = (*targets_)[k];
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto(target);
+    *request.mutable_target() = ToWire(target);
     const v1::SolveResponse r = Solve(request);
     ExpectConsistent(r, target, nullptr);
     ExpectSameAsCore(r, reference_->solver.Solve(target));
@@ -127,10 +127,10 @@ TEST_F(ServiceTest, InlineGridAndMapIdGiveIdenticalAnswersEqualToCore) {
   for (size_t k = 0; k < targets_->size(); k += 41) {
     const Pose2& target = (*targets_)[k];
     v1::SolveRequest inline_request;
-    *inline_request.mutable_target() = ToProto(target);
-    *inline_request.mutable_grid() = ToProto(*map_);
+    *inline_request.mutable_target() = ToWire(target);
+    *inline_request.mutable_grid() = ToWire(*map_);
     v1::SolveRequest id_request;
-    *id_request.mutable_target() = ToProto(target);
+    *id_request.mutable_target() = ToWire(target);
     id_request.set_map_id(id);
     const v1::SolveResponse a = Solve(inline_request);
     const v1::SolveResponse b = Solve(id_request);
@@ -162,7 +162,7 @@ TEST_F(ServiceTest, OptionsReachTheSolver) {
         for (size_t k = 5; k < targets_->size(); k += 601) {
           const Pose2& target = (*targets_)[k];
           v1::SolveRequest request;
-          *request.mutable_target() = ToProto(target);
+          *request.mutable_target() = ToWire(target);
           request.set_map_id(id);
           request.mutable_options()->set_avoidance(wire);
           request.mutable_options()->set_tolerance(tolerance);
@@ -189,7 +189,7 @@ TEST_F(ServiceTest, OutcomesCoverUnreachableCollisionAndConvergence) {
   EXPECT_EQ(Solve(far).outcome(), v1::OUTCOME_UNREACHABLE);
   for (size_t k = 0; k < targets_->size() && seen.size() < 3; k += 13) {
     v1::SolveRequest request;
-    *request.mutable_target() = ToProto((*targets_)[k]);
+    *request.mutable_target() = ToWire((*targets_)[k]);
     request.set_map_id(id);
     request.mutable_options()->set_avoidance(v1::AVOIDANCE_NONE);
     const v1::SolveResponse r = Solve(request);
@@ -203,7 +203,7 @@ TEST_F(ServiceTest, OutcomesCoverUnreachableCollisionAndConvergence) {
 
 TEST_F(ServiceTest, PutObstacleMapIdIsContentBased) {
   v1::PutObstacleMapRequest request;
-  *request.mutable_grid() = ToProto(*map_);
+  *request.mutable_grid() = ToWire(*map_);
   v1::PutObstacleMapResponse first, second, relabeled, moved;
   ASSERT_TRUE(stub_->PutObstacleMap(Context().get(), request, &first).ok());
   ASSERT_TRUE(stub_->PutObstacleMap(Context().get(), request, &second).ok());
@@ -230,7 +230,7 @@ TEST_F(ServiceTest, SolveBatchEqualsOneSolvePerTarget) {
   batch.set_map_id(id);
   std::vector<Pose2> targets;
   for (size_t k = 3; k < targets_->size(); k += 29) targets.push_back((*targets_)[k]);
-  for (const Pose2& t : targets) *batch.add_targets() = ToProto(t);
+  for (const Pose2& t : targets) *batch.add_targets() = ToWire(t);
   v1::SolveBatchResponse response;
   const grpc::Status s = stub_->SolveBatch(Context().get(), batch, &response);
   ASSERT_TRUE(s.ok()) << s.error_message();
@@ -238,13 +238,13 @@ TEST_F(ServiceTest, SolveBatchEqualsOneSolvePerTarget) {
   EXPECT_GT(response.wall_time_us(), 0.0);
   for (size_t k = 0; k < targets.size(); ++k) {
     v1::SolveRequest one;
-    *one.mutable_target() = ToProto(targets[k]);
+    *one.mutable_target() = ToWire(targets[k]);
     one.set_map_id(id);
     ASSERT_TRUE(SameAnswer(response.results(static_cast<int>(k)), Solve(one))) << "target " << k;
   }
   // Inline grid batches give the same answers.
   batch.clear_map_id();
-  *batch.mutable_grid() = ToProto(*map_);
+  *batch.mutable_grid() = ToWire(*map_);
   v1::SolveBatchResponse inline_response;
   ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &inline_response).ok());
   ASSERT_EQ(inline_response.results_size(), response.results_size());
@@ -261,7 +261,7 @@ TEST_F(ServiceTest, WholeBenchmarkOverTheWireEqualsInProcess) {
     const ObstacleField field(reference_->arm, grid);
     v1::SolveBatchRequest batch;
     batch.set_map_id(PutMap(grid));
-    for (const Pose2& t : *targets_) *batch.add_targets() = ToProto(t);
+    for (const Pose2& t : *targets_) *batch.add_targets() = ToWire(t);
     v1::SolveBatchResponse response;
     const grpc::Status s = stub_->SolveBatch(Context(120).get(), batch, &response);
     ASSERT_TRUE(s.ok()) << s.error_message();
@@ -283,11 +283,11 @@ TEST_F(ServiceTest, SolveStreamAnswersInOrder) {
   std::thread writer([&] {
     for (size_t k = 0; k < targets.size(); ++k) {
       v1::SolveRequest request;
-      *request.mutable_target() = ToProto(targets[k]);
+      *request.mutable_target() = ToWire(targets[k]);
       if (k % 2 == 0) {
         request.set_map_id(id);
       } else {
-        *request.mutable_grid() = ToProto(*map_);
+        *request.mutable_grid() = ToWire(*map_);
       }
       if (!stream->Write(request)) break;
     }

@@ -35,8 +35,8 @@ TEST(ShutdownTest, CallsInFlightAreNotLost) {
   // Four large batches on the two worker threads, so that most are still queued at shutdown.
   constexpr int kBatches = 4;
   v1::SolveBatchRequest batch;
-  *batch.mutable_grid() = ToProto(map);
-  for (const Pose2& t : targets) *batch.add_targets() = ToProto(t);
+  *batch.mutable_grid() = ToWire(map);
+  for (const Pose2& t : targets) *batch.add_targets() = ToWire(t);
   std::vector<grpc::Status> statuses(kBatches);
   std::vector<v1::SolveBatchResponse> responses(kBatches);
   std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
@@ -52,7 +52,7 @@ TEST(ShutdownTest, CallsInFlightAreNotLost) {
   auto stream_context = Context(60);
   auto stream = stub->SolveStream(stream_context.get());
   v1::SolveRequest request;
-  *request.mutable_target() = ToProto(targets[100]);
+  *request.mutable_target() = ToWire(targets[100]);
   ASSERT_TRUE(stream->Write(request));
   v1::SolveResponse response;
   ASSERT_TRUE(stream->Read(&response));
@@ -69,7 +69,7 @@ TEST(ShutdownTest, CallsInFlightAreNotLost) {
   // The stream keeps being served during the drain.
   int answered = 1;
   for (int k = 0; k < 20; ++k) {
-    *request.mutable_target() = ToProto(targets[static_cast<size_t>(200 + k)]);
+    *request.mutable_target() = ToWire(targets[static_cast<size_t>(200 + k)]);
     if (!stream->Write(request) || !stream->Read(&response)) break;
     EXPECT_EQ(response.states_size(), 17);
     ++answered;
@@ -123,7 +123,7 @@ TEST(ShutdownTest, UnaryCallsRacingTheDrainGetTheServicesAnswer) {
         status = stub->Ping(Context(5).get(), {}, &pong);
       } else {
         v1::SolveRequest request;
-        *request.mutable_target() = ToProto(targets[static_cast<size_t>(k) % targets.size()]);
+        *request.mutable_target() = ToWire(targets[static_cast<size_t>(k) % targets.size()]);
         v1::SolveResponse response;
         status = stub->Solve(Context(5).get(), request, &response);
         if (status.ok() && response.states_size() != 17) {
@@ -151,8 +151,8 @@ TEST(ShutdownTest, UnaryCallsRacingTheDrainGetTheServicesAnswer) {
   // A batch in flight (started first, so that it is the call counted) holds the drain open
   // while the unary calls are refused: 10,000 targets (the server's default batch limit).
   v1::SolveBatchRequest batch;
-  *batch.mutable_grid() = ToProto(BenchMap(1));
-  for (size_t k = 0; k < 10000; ++k) *batch.add_targets() = ToProto(targets[k % targets.size()]);
+  *batch.mutable_grid() = ToWire(BenchMap(1));
+  for (size_t k = 0; k < 10000; ++k) *batch.add_targets() = ToWire(targets[k % targets.size()]);
   v1::SolveBatchResponse batch_response;
   grpc::Status batch_status;
   std::atomic<bool> batch_done{false};

@@ -91,9 +91,9 @@ class CacheTest : public ::testing::Test {
   static v1::SolveBatchResponse Answers(const server::Server& s) {
     auto stub = v1::InverseKinematics::NewStub(Connect(s.port()));
     v1::SolveBatchRequest batch;
-    *batch.mutable_grid() = ToProto(BenchMap(1));
+    *batch.mutable_grid() = ToWire(BenchMap(1));
     const std::vector<Pose2> targets = BenchTargets();
-    for (size_t k = 0; k < targets.size(); k += 37) *batch.add_targets() = ToProto(targets[k]);
+    for (size_t k = 0; k < targets.size(); k += 37) *batch.add_targets() = ToWire(targets[k]);
     v1::SolveBatchResponse response;
     EXPECT_TRUE(stub->SolveBatch(Context().get(), batch, &response).ok());
     response.clear_wall_time_us();

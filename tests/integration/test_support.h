@@ -22,6 +22,7 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "densik/v1/wire_geometry.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server.h"
 
@@ -78,15 +79,7 @@ inline OccupancyGrid BenchMap(int index) {
 
 inline std::vector<Pose2> BenchTargets() { return LoadTargetsCsv(kBenchDir / "targets.csv"); }
 
-inline v1::OccupancyGrid ToProto(const OccupancyGrid& grid) { return server::FromGrid(grid); }
-
-inline v1::Pose2D ToProto(const Pose2& pose) {
-  v1::Pose2D out;
-  out.set_x(pose.x());
-  out.set_y(pose.y());
-  out.set_theta(pose.theta());
-  return out;
-}
+using wire::ToWire;  // poses and grids as messages
 
 /// The in-process reference: paper-17 and its densities built by the core directly.
 struct Reference {

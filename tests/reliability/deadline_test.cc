@@ -34,7 +34,7 @@ class DeadlineTest : public ::testing::Test {
   // A batch of every bench target kRepeats times, ABC, against bench map 1 by map_id.
   v1::SolveBatchRequest LargeBatch() {
     v1::PutObstacleMapRequest put;
-    *put.mutable_grid() = ToProto(BenchMap(1));
+    *put.mutable_grid() = ToWire(BenchMap(1));
     v1::PutObstacleMapResponse id;
     EXPECT_TRUE(stub_->PutObstacleMap(Context().get(), put, &id).ok());
     v1::SolveBatchRequest batch;
@@ -42,7 +42,7 @@ class DeadlineTest : public ::testing::Test {
     batch.mutable_options()->set_avoidance(v1::AVOIDANCE_ABC);
     const std::vector<Pose2> targets = BenchTargets();
     for (int r = 0; r < kRepeats; ++r) {
-      for (const Pose2& t : targets) *batch.add_targets() = ToProto(t);
+      for (const Pose2& t : targets) *batch.add_targets() = ToWire(t);
     }
     return batch;
   }
@@ -184,7 +184,7 @@ TEST(StreamCancelTest, CancelledStreamsFreeTheirReactors) {
       contexts.push_back(Context(30));
       streams.push_back(stub->SolveStream(contexts.back().get()));
       v1::SolveRequest request;
-      *request.mutable_target() = ToProto(targets[static_cast<size_t>(round * kStreams + k)]);
+      *request.mutable_target() = ToWire(targets[static_cast<size_t>(round * kStreams + k)]);
       ASSERT_TRUE(streams.back()->Write(request));
       v1::SolveResponse response;
       ASSERT_TRUE(streams.back()->Read(&response)) << "round " << round << ", stream " << k;
