@@ -395,21 +395,29 @@ CacheLoadResult LoadDensityCache(const std::filesystem::path& dir, const Manipul
   return result;
 }
 
-void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& manipulator,
-                       const SectionDensities& densities) {
-  std::filesystem::create_directories(dir);
-  const std::string payload = SerializePayload(densities);
+std::string DensityCacheHeader(const Manipulator& manipulator, const DensityGridSpec& spec,
+                               std::string_view payload, uint32_t num_functions) {
   Header header{};
   std::memcpy(header.magic, kMagic, sizeof(kMagic));
   header.format_version = kFormatVersion;
   header.header_bytes = sizeof(Header);
-  const Digest config = DensityConfigDigest(manipulator, densities.spec());
+  const Digest config = DensityConfigDigest(manipulator, spec);
   std::memcpy(header.config_digest, config.data(), config.size());
   header.payload_bytes = payload.size();
   const Digest digest =
       Sha256Of(std::span(reinterpret_cast<const uint8_t*>(payload.data()), payload.size()));
   std::memcpy(header.payload_digest, digest.data(), digest.size());
-  header.num_functions = static_cast<uint32_t>(std::max(densities.num_modules() - 1, 0));
+  header.num_functions = num_functions;
+  return std::string(reinterpret_cast<const char*>(&header), sizeof(header));
+}
+
+void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& manipulator,
+                       const SectionDensities& densities) {
+  std::filesystem::create_directories(dir);
+  const std::string payload = SerializePayload(densities);
+  const std::string header =
+      DensityCacheHeader(manipulator, densities.spec(), payload,
+                         static_cast<uint32_t>(std::max(densities.num_modules() - 1, 0)));
 
   const std::filesystem::path path = DensityCachePath(dir, manipulator);
   RemoveStaleTemporaries(path);
@@ -431,7 +439,7 @@ void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& mani
       size -= static_cast<size_t>(n);
     }
   };
-  write_all(reinterpret_cast<const char*>(&header), sizeof(header));
+  write_all(header.data(), header.size());
   write_all(payload.data(), payload.size());
   const bool synced = ::fsync(fd) == 0;
   const bool closed = ::close(fd) == 0;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "densik/density.h"
 #include "densik/manipulator.h"
@@ -48,6 +49,13 @@ Digest DensityConfigDigest(const Manipulator& manipulator, const DensityGridSpec
 /// milliseconds), so that a cache written by a densik whose density build differs is stale.
 CacheLoadResult LoadDensityCache(const std::filesystem::path& dir, const Manipulator& manipulator,
                                  const DensityGridSpec& spec);
+
+/// The header a cache file starts with, ahead of `payload` (the serialized section densities,
+/// `num_functions` of them) made for this manipulator and grid spec: magic, format version,
+/// the configuration's digest, the payload's size and SHA-256. StoreDensityCache writes it;
+/// the fuzz target frames arbitrary payloads with it to reach the decoder.
+std::string DensityCacheHeader(const Manipulator& manipulator, const DensityGridSpec& spec,
+                               std::string_view payload, uint32_t num_functions);
 
 /// Writes the cache file atomically: a temporary file in `dir`, fsync, rename, fsync of `dir`.
 /// Creates `dir` when missing. First removes the temporary files of writers that no longer

@@ -1,8 +1,8 @@
 // libFuzzer target: the density cache reader (server/density_cache) on arbitrary bytes.
 // The first input byte picks how the rest is used:
 //   even: the rest is the whole cache file, as found on disk;
-//   odd:  the rest is a payload, behind a header this harness writes with the right magic,
-//         version, configuration digest, payload size and SHA-256, so that the fuzzer gets
+//   odd:  the rest is a payload, behind the header the server would write for it (right
+//         magic, version, configuration digest, payload size and SHA-256), so that the fuzzer gets
 //         past the checksum to the payload decoder (a real file needs a SHA-256 collision for
 //         that). Bit 1 set: the header's function count is the second byte instead.
 // A file must be rejected with a reason, never crash or allocate beyond its size; densities
@@ -11,10 +11,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <span>
 #include <string>
 
 #include "densik/manipulator.h"
@@ -25,21 +23,6 @@
 namespace {
 
 namespace server = densik::server;
-
-// The header of cache format version 2 (server/density_cache.cc), little-endian.
-#pragma pack(push, 1)
-struct Header {
-  char magic[8];
-  uint32_t format_version;
-  uint32_t header_bytes;
-  uint8_t config_digest[32];
-  uint64_t payload_bytes;
-  uint8_t payload_digest[32];
-  uint32_t num_functions;
-  uint32_t reserved;
-};
-#pragma pack(pop)
-static_assert(sizeof(Header) == 96);
 
 struct Context {
   densik::Manipulator arm = densik::fuzz::CacheManipulator();
@@ -85,18 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       num_functions = static_cast<uint8_t>(file[0]);
       file.erase(0, 1);
     }
-    Header header{};
-    std::memcpy(header.magic, "DENSIKDC", 8);
-    header.format_version = 2;
-    header.header_bytes = sizeof(Header);
-    const server::Digest config = server::DensityConfigDigest(c.arm, c.spec);
-    std::memcpy(header.config_digest, config.data(), config.size());
-    header.payload_bytes = file.size();
-    const server::Digest digest =
-        server::Sha256Of(std::span(reinterpret_cast<const uint8_t*>(file.data()), file.size()));
-    std::memcpy(header.payload_digest, digest.data(), digest.size());
-    header.num_functions = num_functions;
-    file.insert(0, reinterpret_cast<const char*>(&header), sizeof(header));
+    file.insert(0, server::DensityCacheHeader(c.arm, c.spec, file, num_functions));
   }
   {
     std::ofstream out(c.file, std::ios::binary | std::ios::trunc);
