@@ -5,7 +5,8 @@
 # waits for its search tables: their build (about 1 s of CPU right after SERVING) would
 # otherwise compete with the first second of load on a two-core machine and the figures would
 # not be the steady state's.
-# Usage: scripts/loadbench.sh [RUNS]   (RUNS = 1 by default; BUILD_DIR=build/release by default,
+# Usage: scripts/loadbench.sh [RUNS]   (ends with each bar against the median over the runs;
+#        RUNS = 1 by default; BUILD_DIR=build/release by default,
 #        OUT_DIR for the JSON reports, a temporary directory by default)
 # Needs a Release build with the server and client: cmake -B build/release -G Ninja
 # -DCMAKE_BUILD_TYPE=Release && ninja -C build/release densik-server densik-loadtest
@@ -41,4 +42,26 @@ for run in $(seq 1 "$RUNS"); do
   wait "$server_pid" || true
   server_pid=""
 done
+# The issue's bars against the median over the runs (one run's ratio moves by more from one
+# window to the next on a shared two-core host than most changes do).
+/usr/bin/python3 - "$OUT_DIR" "$RUNS" <<'PY'
+import json, statistics, sys
+out, runs = sys.argv[1], int(sys.argv[2])
+def load(kind):
+    return [json.load(open(f"{out}/{kind}-{r}.json")) for r in range(1, runs + 1)]
+c1, c32, batch = load("c1"), load("c32"), load("batch")
+rows = [
+    ("c1 Solve/Ping p50", [d["ratio"]["p50"] for d in c1], "<=", 1.15),
+    ("c1 Solve/Ping p99", [d["ratio"]["p99"] for d in c1], "<=", 1.3),
+    ("32 in flight, Solve/Ping calls/s", [d["ratio"]["rps"] for d in c32], ">=", 0.85),
+    ("SolveBatch targets/s", [d["targets_per_s"] for d in batch], ">=", 150000),
+]
+print(f"== median of {runs} run(s) against the bars (docs/BENCHMARKS.md section 4)")
+for name, values, op, bar in rows:
+    show = (lambda v: f"{v:,.0f}") if bar > 100 else (lambda v: f"{v:.3f}")
+    median = statistics.median(values)
+    met = median <= bar if op == "<=" else median >= bar
+    spread = f" (runs {show(min(values))} to {show(max(values))})" if runs > 1 else ""
+    print(f"{name:33s} {show(median):>8s}  bar {op} {show(bar)}: {'met' if met else 'NOT met'}{spread}")
+PY
 echo "JSON reports in $OUT_DIR"
