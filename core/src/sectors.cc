@@ -290,10 +290,16 @@ SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
   // 38% (ABC) of the greedy pass's counts end here.
   const size_t variant = static_cast<size_t>(avoidance) - 1;
   if (Clear(frame * st.sectors_centre[variant], st.sectors_radius_cells[variant])) return counts;
+  // Past the variant's circle, A (the body's own cells) is still empty in most counts: in 95%
+  // of the benchmark's ABC counts that get here. Variant A's circle is A's alone; when it is
+  // clear, A counts zero without its cells being read.
+  const bool a_clear =
+      avoidance != Avoidance::kA && Clear(frame * st.sectors_centre[0], st.sectors_radius_cells[0]);
+  const uint32_t begin = a_clear ? st.b_begin : st.a_begin;
   const uint32_t end = avoidance == Avoidance::kA    ? st.b_begin
                        : avoidance == Avoidance::kAB ? st.c_begin
                                                      : st.c_end;
-  const size_t n = end - st.a_begin;
+  const size_t n = end - begin;
   constexpr size_t kOnStack = 128;
   int32_t stack_index[kOnStack];
   std::vector<int32_t> heap_index;
@@ -302,18 +308,18 @@ SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
     heap_index.resize(n);
     index = heap_index.data();
   }
-  CellIndices(data.x.data() + st.a_begin, data.y.data() + st.a_begin, n,
+  CellIndices(data.x.data() + begin, data.y.data() + begin, n,
               (frame.x() - grid_.origin().x()) * inv_resolution_ + pad_,
               (frame.y() - grid_.origin().y()) * inv_resolution_ + pad_, frame.cos_theta(),
               frame.sin_theta(), padded_width_, padded_height_, padded_width_ + 2, index);
   auto sum = [&](const CountGrid& g, uint32_t from, uint32_t to) {
     int total = 0;
-    for (uint32_t k = from - st.a_begin; k < to - st.a_begin; ++k) {
+    for (uint32_t k = from - begin; k < to - begin; ++k) {
       total += g[static_cast<size_t>(index[k])];
     }
     return total;
   };
-  counts.a = sum(occupied_, st.a_begin, st.b_begin);
+  counts.a = a_clear ? 0 : sum(occupied_, st.a_begin, st.b_begin);
   if (avoidance == Avoidance::kA) return counts;
   counts.b = sum(cross_b_, st.b_begin, st.c_begin);
   if (avoidance == Avoidance::kAB) return counts;
