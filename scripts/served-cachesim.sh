@@ -67,10 +67,14 @@ import glob, re, subprocess, sys
 base, calls, ll = sys.argv[1], int(sys.argv[2]) + 10, sys.argv[3]
 
 def dump_of(method):
+    # The trigger is a header line; the header ends at "events:", before the costs.
     for path in glob.glob(base + ".*"):
         with open(path) as f:
-            if any(line.strip() == f"desc: Trigger: dump {method}" for line in f):
-                return path
+            for line in f:
+                if line.startswith("events:"):
+                    break
+                if line.strip() == f"desc: Trigger: dump {method}":
+                    return path
     sys.exit(f"served-cachesim: no callgrind dump for {method}")
 
 EVENTS = ["Ir", "I1mr", "ILmr", "D1mr", "DLmr"]
