@@ -4,13 +4,17 @@
 
 #include <stdexcept>
 
+#include "tls.h"
+
 namespace densik::server {
 
 namespace {
 EVP_MD_CTX* Context(void* p) { return static_cast<EVP_MD_CTX*>(p); }
 }  // namespace
 
-Sha256::Sha256() : context_(EVP_MD_CTX_new()) {
+Sha256::Sha256() {
+  InitOpenSslWithoutExitHandler();
+  context_ = EVP_MD_CTX_new();
   if (context_ == nullptr || EVP_DigestInit_ex(Context(context_), EVP_sha256(), nullptr) != 1) {
     EVP_MD_CTX_free(Context(context_));
     throw std::runtime_error("sha256: OpenSSL EVP initialization failed");

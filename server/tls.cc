@@ -2,6 +2,7 @@
 
 #include <grpcpp/security/server_credentials.h>
 #include <openssl/bio.h>
+#include <openssl/crypto.h>
 #include <openssl/err.h>
 #include <openssl/evp.h>
 #include <openssl/pem.h>
@@ -87,7 +88,10 @@ std::string TransportDescription(const TlsConfig& tls) {
   return tls.mutual() ? "mutual TLS (client certificates required)" : "TLS";
 }
 
+void InitOpenSslWithoutExitHandler() { OPENSSL_init_crypto(OPENSSL_INIT_NO_ATEXIT, nullptr); }
+
 std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const TlsConfig& tls) {
+  InitOpenSslWithoutExitHandler();
   if (!tls.enabled()) return grpc::InsecureServerCredentials();
   if (tls.cert_file.empty() || tls.key_file.empty()) {
     throw std::invalid_argument(tls.cert_file.empty()

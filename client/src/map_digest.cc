@@ -6,11 +6,14 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "openssl_init.h"
+
 namespace densik {
 
 namespace {
 
 std::string Sha256Hex(std::span<const uint8_t> bytes) {
+  internal::InitOpenSslWithoutExitHandler();
   uint8_t digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1 ||

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "densik/client.h"
+#include "openssl_init.h"
 
 namespace densik {
 
@@ -40,6 +41,7 @@ TlsOptions TlsOptions::FromFiles(const std::string& root_certs_file,
 }
 
 std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOptions& tls) {
+  internal::InitOpenSslWithoutExitHandler();
   if (!tls.enabled) return grpc::InsecureChannelCredentials();
   if (tls.cert_chain.empty() != tls.private_key.empty()) {
     throw std::invalid_argument(

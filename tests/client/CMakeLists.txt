@@ -1,6 +1,7 @@
 # Tests of client/: densik_client, densik-cli and densik-loadtest.
 find_package(GTest REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
 include(GoogleTest)
 
 set(DENSIK_CLIENT_TEST_DEFINITIONS
@@ -8,15 +9,22 @@ set(DENSIK_CLIENT_TEST_DEFINITIONS
   # Shared by every test process: the first server builds the densities, the others load them.
   DENSIK_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/density-cache"
   DENSIK_CLI="$<TARGET_FILE:densik-cli>"
-  DENSIK_LOADTEST="$<TARGET_FILE:densik-loadtest>")
+  DENSIK_LOADTEST="$<TARGET_FILE:densik-loadtest>"
+  DENSIK_OPENSSL_EXIT_PROBE="$<TARGET_FILE:densik_openssl_exit_probe>")
 
-# No server needed: latency statistics, the digest against the server's, CLI usage errors.
+# Returns from main while its own thread uses OpenSSL (openssl_exit_test.cc).
+add_executable(densik_openssl_exit_probe openssl_exit_probe.cc)
+target_link_libraries(densik_openssl_exit_probe PRIVATE densik::client densik::service
+                      OpenSSL::Crypto Threads::Threads)
+
+# No server needed: latency statistics, the digest against the server's, CLI usage errors,
+# OpenSSL at exit.
 add_executable(densik_client_unit_tests stats_test.cc digest_test.cc usage_test.cc
-                                        answer_wire_test.cc)
+                                        answer_wire_test.cc openssl_exit_test.cc)
 target_link_libraries(densik_client_unit_tests PRIVATE densik_loadstats densik::client
                       densik_client_tools densik::service GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_client_unit_tests PRIVATE ${DENSIK_CLIENT_TEST_DEFINITIONS})
-add_dependencies(densik_client_unit_tests densik-cli densik-loadtest)
+add_dependencies(densik_client_unit_tests densik-cli densik-loadtest densik_openssl_exit_probe)
 gtest_discover_tests(densik_client_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS client)
 
 # Against in-process servers on 127.0.0.1 ephemeral ports. Each test starts its own servers,
