@@ -69,15 +69,17 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   const double solves_before = SolvesTotal(metrics_before);
   const uint64_t expired_before = RequestCount(metrics_before, "SolveBatch", "DEADLINE_EXCEEDED");
   // Long enough for the 4.8 MB request to arrive and the workers to start, far shorter than the
-  // batch.
-  constexpr double kDeadlineS = 0.3;
-  ASSERT_GT(full_estimate_s, 4 * kDeadlineS) << "the batch is too small to outlast its deadline";
+  // batch: an eighth of it, at least 0.3 s. A fixed 0.3 s was too short under TSan on a loaded
+  // machine (the whole batch about 45 s): gRPC expired the call before the request had arrived,
+  // the handler never ran and the server counted no SolveBatch at all.
+  const double deadline_s = std::max(0.3, full_estimate_s / 8);
+  ASSERT_GT(full_estimate_s, 4 * deadline_s) << "the batch is too small to outlast its deadline";
   v1::SolveBatchResponse response;
   const Clock::time_point start = Clock::now();
-  const grpc::Status status = stub_->SolveBatch(Context(kDeadlineS).get(), batch, &response);
+  const grpc::Status status = stub_->SolveBatch(Context(deadline_s).get(), batch, &response);
   const double answered_s = SecondsSince(start);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
-  EXPECT_LT(answered_s, kDeadlineS + 2.0);
+  EXPECT_LT(answered_s, deadline_s + 2.0);
 
   // The server answers DEADLINE_EXCEEDED itself, promptly, and stops within a chunk: no call in
   // flight soon after, most of the work left undone.
@@ -93,18 +95,19 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   std::printf(
       "deadline %.0f ms: answered after %.3f s; the server solved %.0f of %d targets "
       "before stopping (the whole batch: about %.1f s)\n",
-      kDeadlineS * 1e3, answered_s, solved, batch.targets_size(), full_estimate_s);
+      deadline_s * 1e3, answered_s, solved, batch.targets_size(), full_estimate_s);
 
   // The workers are free: a small batch and a Solve answer at once.
   v1::SolveBatchRequest small = part;
   small.mutable_targets()->DeleteSubrange(16, small.targets_size() - 16);
   const Clock::time_point after = Clock::now();
   v1::SolveBatchResponse small_response;
-  const grpc::Status small_status = stub_->SolveBatch(Context(2).get(), small, &small_response);
+  const grpc::Status small_status =
+      stub_->SolveBatch(Context(2.0 * kSanitizerSlowdown).get(), small, &small_response);
   EXPECT_TRUE(small_status.ok()) << small_status.error_message();
   EXPECT_EQ(small_response.results_size(), 16);
   ExpectHealthy(server_->port());
-  EXPECT_LT(SecondsSince(after), 2.0);
+  EXPECT_LT(SecondsSince(after), 2.0 * kSanitizerSlowdown);
 }
 
 // The engine's own check, without gRPC: the deadline stops a batch that nobody cancels.
@@ -119,7 +122,11 @@ TEST_F(DeadlineTest, EngineStopsAtTheDeadlineBetweenChunks) {
   auto run = [&engine](const v1::SolveBatchRequest& request,
                        std::chrono::system_clock::time_point deadline) {
     server::Engine::BatchJob job;
-    EXPECT_TRUE(engine.PrepareBatch(request, &job).ok());
+    Run r;
+    if (const grpc::Status prepared = engine.PrepareBatch(request, &job); !prepared.ok()) {
+      ADD_FAILURE() << "PrepareBatch: " << prepared.error_message();
+      return r;  // RunBatch needs a prepared job
+    }
     v1::SolveBatchResponse results;
     std::promise<grpc::Status> done;
     const Clock::time_point start = Clock::now();
@@ -127,7 +134,6 @@ TEST_F(DeadlineTest, EngineStopsAtTheDeadlineBetweenChunks) {
         job, &results, deadline, [] { return false; },
         [&done](grpc::Status s) { done.set_value(std::move(s)); });
     std::future<grpc::Status> answer = done.get_future();
-    Run r;
     if (answer.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
       ADD_FAILURE() << "the batch did not finish within 60 s";
       return r;
