@@ -58,8 +58,12 @@ inline std::shared_ptr<grpc::Channel> Connect(int port) {
   args.SetMaxSendMessageSize(256 << 20);
   // Reconnect quickly to a server that is not listening yet (the default backoff is 1 s+).
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 20);
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 20);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 100);
+  // gRPC's MIN_CONNECT_TIMEOUT, the time one connection attempt may take, not a backoff (as
+  // ClientOptions::connect_timeout says): at 20 ms, connections to a server busy with a batch
+  // under TSan were abandoned ("tcp handshaker shutdown") and calls failed at once. A refused
+  // connection fails at once whatever this is.
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 10000);
   args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
                                    grpc::InsecureChannelCredentials(), args);
