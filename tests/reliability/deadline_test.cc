@@ -103,11 +103,11 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   const Clock::time_point after = Clock::now();
   v1::SolveBatchResponse small_response;
   const grpc::Status small_status =
-      stub_->SolveBatch(Context(2.0 * kSanitizerSlowdown).get(), small, &small_response);
+      stub_->SolveBatch(Context(kPromptS).get(), small, &small_response);
   EXPECT_TRUE(small_status.ok()) << small_status.error_message();
   EXPECT_EQ(small_response.results_size(), 16);
   ExpectHealthy(server_->port());
-  EXPECT_LT(SecondsSince(after), 2.0 * kSanitizerSlowdown);
+  EXPECT_LT(SecondsSince(after), kPromptS);
 }
 
 // The engine's own check, without gRPC: the deadline stops a batch that nobody cancels.

@@ -49,27 +49,28 @@ inline v1::SolveRequest GoodSolveRequest() {
 // Sanitizers slow the server down several times (TSan most): bounds on how soon it reacts scale
 // by this (scripts/test.sh stages 2 and 3).
 inline constexpr double kSanitizerSlowdown = sanitizer::Slowdown(5.0);
+/// How soon a free server answers or reacts: 2 s, times the sanitizer slowdown.
+inline constexpr double kPromptS = 2.0 * kSanitizerSlowdown;
 
 /// The server still serves: health SERVING, and a Solve answers (each within 2 s, times the
 /// sanitizer slowdown: a new channel's connection alone once took longer under TSan).
 inline void ExpectHealthy(int port) {
-  constexpr double kBoundS = 2.0 * kSanitizerSlowdown;
   auto channel = Connect(port);
   auto health = grpc::health::v1::Health::NewStub(channel);
   grpc::Status status;
-  EXPECT_EQ(HealthStatus(*health, server::kServiceName, &status, kBoundS),
+  EXPECT_EQ(HealthStatus(*health, server::kServiceName, &status, kPromptS),
             grpc::health::v1::HealthCheckResponse::SERVING)
       << status.error_message();
   auto stub = v1::InverseKinematics::NewStub(channel);
   v1::SolveResponse response;
-  const grpc::Status s = stub->Solve(Context(kBoundS).get(), GoodSolveRequest(), &response);
+  const grpc::Status s = stub->Solve(Context(kPromptS).get(), GoodSolveRequest(), &response);
   EXPECT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(response.states_size(), 17);
 }
 
 /// Polls `condition` every millisecond until it holds or `seconds` pass; returns it.
 template <typename Condition>
-bool Eventually(Condition condition, double seconds = 2.0 * kSanitizerSlowdown) {
+bool Eventually(Condition condition, double seconds = kPromptS) {
   const auto give_up = std::chrono::steady_clock::now() +
                        std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
   while (!condition()) {
