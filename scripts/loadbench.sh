@@ -65,11 +65,15 @@ for name, values, op, bar in rows:
     print(f"{name:33s} {show(median):>8s}  bar {op} {show(bar)}: {'met' if met else 'NOT met'}{spread}")
 # The absolute figures behind the ratios: a ratio moves with Ping's own latency (the host's
 # noise), and comparing two windows needs both.
-med = statistics.median
+def median_of(reports, *keys):
+    def get(d):
+        for key in keys:
+            d = d[key]
+        return d
+    return statistics.median(get(d) for d in reports)
 print("medians of the same runs: c1 p50 Solve {:.1f} / Ping {:.1f} us (server-side solve "
       "{:.1f} us on average); 32 in flight Solve {:,.0f} / Ping {:,.0f} calls/s".format(
-          med([d["latency_us"]["p50"] for d in c1]), med([d["ping"]["latency_us"]["p50"] for d in c1]),
-          med([d["server_mean_us"] for d in c1]), med([d["rps"] for d in c32]),
-          med([d["ping"]["rps"] for d in c32])))
+          median_of(c1, "latency_us", "p50"), median_of(c1, "ping", "latency_us", "p50"),
+          median_of(c1, "server_mean_us"), median_of(c32, "rps"), median_of(c32, "ping", "rps")))
 PY
 echo "JSON reports in $OUT_DIR"
