@@ -50,11 +50,18 @@ out, runs = sys.argv[1], int(sys.argv[2])
 def load(kind):
     return [json.load(open(f"{out}/{kind}-{r}.json")) for r in range(1, runs + 1)]
 c1, c32, batch = load("c1"), load("c32"), load("batch")
+def values_of(reports, *keys):
+    """One figure of every run's report, found by its path of keys."""
+    def get(d):
+        for key in keys:
+            d = d[key]
+        return d
+    return [get(d) for d in reports]
 rows = [
-    ("c1 Solve/Ping p50", [d["ratio"]["p50"] for d in c1], "<=", 1.15),
-    ("c1 Solve/Ping p99", [d["ratio"]["p99"] for d in c1], "<=", 1.3),
-    ("32 in flight, Solve/Ping calls/s", [d["ratio"]["rps"] for d in c32], ">=", 0.85),
-    ("SolveBatch targets/s", [d["targets_per_s"] for d in batch], ">=", 150000),
+    ("c1 Solve/Ping p50", values_of(c1, "ratio", "p50"), "<=", 1.15),
+    ("c1 Solve/Ping p99", values_of(c1, "ratio", "p99"), "<=", 1.3),
+    ("32 in flight, Solve/Ping calls/s", values_of(c32, "ratio", "rps"), ">=", 0.85),
+    ("SolveBatch targets/s", values_of(batch, "targets_per_s"), ">=", 150000),
 ]
 print(f"== median of {runs} run(s) against the bars (docs/BENCHMARKS.md section 4)")
 for name, values, op, bar in rows:
@@ -66,11 +73,7 @@ for name, values, op, bar in rows:
 # The absolute figures behind the ratios: a ratio moves with Ping's own latency (the host's
 # noise), and comparing two windows needs both.
 def median_of(reports, *keys):
-    def get(d):
-        for key in keys:
-            d = d[key]
-        return d
-    return statistics.median(get(d) for d in reports)
+    return statistics.median(values_of(reports, *keys))
 print("medians of the same runs: c1 p50 Solve {:.1f} / Ping {:.1f} us (server-side solve "
       "{:.1f} us on average); 32 in flight Solve {:,.0f} / Ping {:,.0f} calls/s".format(
           median_of(c1, "latency_us", "p50"), median_of(c1, "ping", "latency_us", "p50"),
