@@ -40,6 +40,7 @@ struct Config {
   std::string server = "127.0.0.1:50051";
   std::string method = "solve";
   int concurrency = 1;
+  int connections = 1;
   int64_t requests = 0;
   double duration_s = 0;
   double rate = 0;
@@ -271,7 +272,11 @@ void RunOpenLoop(const Issuer& issue, Limits limits, double rate, int max_in_fli
 
 // The workload shared by every phase.
 struct Workload {
-  densik::Client* client = nullptr;
+  // One client per connection; call i goes over clients[i % size].
+  std::vector<densik::Client*> clients;
+  densik::Client& ClientOf(int64_t i) const {
+    return *clients[static_cast<size_t>(i) % clients.size()];
+  }
   densik::ObstacleMap map;
   densik::SolveSettings settings;
   std::vector<densik::Pose2> targets;
@@ -321,14 +326,14 @@ struct Workload {
 
 Issuer MakeIssuer(const std::string& method, const Workload& w) {
   if (method == "ping") {
-    return [&w](int64_t, Completion done) {
-      w.client->PingAsync([done = std::move(done)](grpc::Status s) { done(s.error_code(), 0); },
-                          w.Deadline());
+    return [&w](int64_t i, Completion done) {
+      w.ClientOf(i).PingAsync([done = std::move(done)](grpc::Status s) { done(s.error_code(), 0); },
+                              w.Deadline());
     };
   }
   if (method == "solve") {
     return [&w](int64_t i, Completion done) {
-      w.client->SolveAsync(
+      w.ClientOf(i).SolveAsync(
           w.solve_requests[static_cast<size_t>(i) % w.solve_requests.size()],
           [done = std::move(done)](grpc::Status s, const densik::v1::SolveResponse& r) {
             done(s.error_code(), r.solve_time_us());
@@ -337,7 +342,7 @@ Issuer MakeIssuer(const std::string& method, const Workload& w) {
     };
   }
   return [&w](int64_t i, Completion done) {
-    w.client->SolveBatchAsync(
+    w.ClientOf(i).SolveBatchAsync(
         w.batch_requests[static_cast<size_t>(i) % w.batch_requests.size()],
         [done = std::move(done)](grpc::Status s, const densik::v1::SolveBatchResponse& r) {
           done(s.error_code(), r.wall_time_us());
@@ -355,7 +360,8 @@ void RunStream(const Workload& w, const Config& config, Limits limits, bool open
   std::vector<std::thread> callers;
   for (int c = 0; c < config.concurrency; ++c) {
     callers.emplace_back([&, c] {
-      auto session = w.client->OpenSession(w.map, w.settings);
+      densik::Client& client = w.ClientOf(c);
+      auto session = client.OpenSession(w.map, w.settings);
       for (int64_t k = 0;; ++k) {
         int64_t index;
         Clock::time_point due;
@@ -373,7 +379,7 @@ void RunStream(const Workload& w, const Config& config, Limits limits, bool open
         const densik::SolveResult r = session->Solve(w.Target(index));
         recorder.Record(r.status.error_code(), MicrosSince(due),
                         std::chrono::duration<double, std::micro>(r.solution.solve_time).count());
-        if (!r.ok()) session = w.client->OpenSession(w.map, w.settings);
+        if (!r.ok()) session = client.OpenSession(w.map, w.settings);
       }
       session->Close();
     });
@@ -573,6 +579,11 @@ int main(int argc, char** argv) {
   app.add_option("--method", config.method, "the call to load")
       ->capture_default_str()
       ->check(CLI::IsMember({"solve", "ping", "batch", "stream"}));
+  app.add_option("--connections", config.connections,
+                 "connections the calls are spread over, one client each (as from that many "
+                 "controllers)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--concurrency", config.concurrency,
                  "calls in flight (closed loop) or at most in flight (open loop)")
       ->capture_default_str()
@@ -657,8 +668,14 @@ int main(int argc, char** argv) {
     std::cerr << "densik-loadtest: " << e.what() << "\n";
     return 1;
   }
-  densik::Client client(config.server, client_options);
-  w.client = &client;
+  // Clients of one target share a connection unless each keeps its own.
+  client_options.own_connections = config.connections > 1;
+  std::vector<std::unique_ptr<densik::Client>> clients;
+  for (int k = 0; k < config.connections; ++k) {
+    clients.push_back(std::make_unique<densik::Client>(config.server, client_options));
+    w.clients.push_back(clients.back().get());
+  }
+  densik::Client& client = *clients.front();
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
   w.settings.avoidance = densik::tools::AvoidanceFromName(config.avoidance);
@@ -692,9 +709,11 @@ int main(int argc, char** argv) {
   const densik::Deadline ready = std::chrono::system_clock::now() +
                                  std::chrono::duration_cast<std::chrono::system_clock::duration>(
                                      std::chrono::duration<double>(config.timeout_s));
-  if (!client.WaitUntilServing(ready)) {
-    std::cerr << "densik-loadtest: " << config.server << " is not SERVING\n";
-    return 3;
+  for (densik::Client* c : w.clients) {
+    if (!c->WaitUntilServing(ready)) {
+      std::cerr << "densik-loadtest: " << config.server << " is not SERVING\n";
+      return 3;
+    }
   }
   if (grid && w.map.transfer() == densik::MapTransfer::kById) {
     const densik::PutMapResult put = client.PutObstacleMap(w.map);
@@ -720,6 +739,8 @@ int main(int argc, char** argv) {
       config.rate > 0 ? "open loop at " + std::to_string(config.rate) + " calls/s, at most " +
                             std::to_string(config.concurrency) + " in flight"
                       : "closed loop, " + std::to_string(config.concurrency) + " in flight";
+  const std::string over =
+      config.connections > 1 ? ", over " + std::to_string(config.connections) + " connections" : "";
   std::vector<std::string> methods{config.method};
   if (config.compare_ping && config.method != "ping") methods.push_back("ping");
   std::vector<PhaseResult> phases = Measure(methods, w, config);
@@ -727,10 +748,12 @@ int main(int argc, char** argv) {
   std::optional<PhaseResult> ping;
   if (phases.size() > 1) ping = phases[1];
 
-  PrintPhase(main_phase, "Summary: " + config.method + " on " + config.server + " (" + loop + ")");
+  PrintPhase(main_phase,
+             "Summary: " + config.method + " on " + config.server + " (" + loop + over + ")");
   json out = PhaseJson(main_phase);
   out["server"] = config.server;
   out["concurrency"] = config.concurrency;
+  out["connections"] = config.connections;
   out["rate"] = config.rate;
   out["loop"] = config.rate > 0 ? "open" : "closed";
   out["warmup"] = config.warmup;

@@ -401,6 +401,8 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target,
   grpc::ChannelArguments args;
   args.SetServiceConfigJSON(ServiceConfigJson(options));
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 1);
+  // A subchannel pool of the channel's own instead of the process-wide one.
+  if (options.own_connections) args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS,

@@ -12,6 +12,7 @@
 #include "densik/client.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
+#include "tcp_connections.h"
 #include "test_server.h"
 
 namespace densik {
@@ -318,6 +319,31 @@ TEST(ClientRetry, WithoutRetriesAServerDownIsUnavailable) {
   ASSERT_TRUE(client.Ping().ok());
   server.reset();
   EXPECT_EQ(client.Ping().error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
+// gRPC shares a connection per address among a process's channels with equal arguments; a
+// client with own_connections opens its own.
+TEST(ClientConnections, SharedByDefaultOwnWhenAsked) {
+  TestServer server;
+  const auto connections = [&server] {
+    return testing::EstablishedTcpConnections(-1, server.port());
+  };
+  Client first(server.address());
+  Client second(server.address());
+  ASSERT_TRUE(first.Ping().ok());
+  ASSERT_TRUE(second.Ping().ok());
+  EXPECT_EQ(connections(), 1);
+
+  ClientOptions own;
+  own.own_connections = true;
+  Client third(server.address(), own);
+  Client fourth(server.address(), own);
+  ASSERT_TRUE(third.Ping().ok());
+  ASSERT_TRUE(fourth.Ping().ok());
+  EXPECT_EQ(connections(), 3);
+  // Calls keep going over the connections already open.
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE((k % 2 == 0 ? third : fourth).Ping().ok());
+  EXPECT_EQ(connections(), 3);
 }
 
 TEST(ClientRoundRobin, CallsSpreadOverTwoServers) {

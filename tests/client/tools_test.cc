@@ -3,14 +3,17 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
 #include "run_command.h"
+#include "tcp_connections.h"
 #include "test_server.h"
 
 namespace densik {
@@ -182,6 +185,32 @@ TEST_F(ToolsTest, LoadtestEveryMethodWithoutErrors) {
     if (out["method"] == "batch") {
       EXPECT_EQ(out["targets"], 6 * 200);
     }
+  }
+}
+
+// --connections N spreads the calls over N connections: the server sees N while the load runs
+// (sampled every 2 ms, the most seen at once), and every call of every method succeeds.
+TEST_F(ToolsTest, LoadtestSpreadsCallsOverConnections) {
+  for (const std::string method : {"solve", "stream"}) {
+    SCOPED_TRACE(method);
+    std::atomic<bool> done{false};
+    std::atomic<int> most{0};
+    std::thread sampler([&] {
+      while (!done) {
+        most = std::max(most.load(), testing::EstablishedTcpConnections(server_.port(), -1));
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+    const json out = LoadTest(server_.address(), "--method " + method +
+                                                     " --connections 3 --concurrency 6 "
+                                                     "--requests 300 --warmup 12 --map " +
+                                                     kMap);
+    done = true;
+    sampler.join();
+    EXPECT_EQ(out["connections"], 3);
+    EXPECT_EQ(out["count"], 300);
+    EXPECT_EQ(out["errors"], 0);
+    EXPECT_EQ(most.load(), 3);
   }
 }
 

@@ -132,6 +132,11 @@ struct ClientOptions {
   /// server down or restarting), calls wait for it until their deadline instead of failing at
   /// once with UNAVAILABLE. Off by default (fail fast).
   bool wait_for_ready = false;
+  /// Whether the channel's connections are its own. By default gRPC shares one connection per
+  /// server address among every channel of a process that has the same options, so two Clients
+  /// of one target send over one TCP connection; with this set, each Client connects on its
+  /// own (what several controllers in one process, or a load generator standing for them, do).
+  bool own_connections = false;
 };
 
 /// The service config JSON a Client installs on its channel: loadBalancingConfig from
