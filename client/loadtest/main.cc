@@ -18,6 +18,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -273,7 +274,7 @@ void RunOpenLoop(const Issuer& issue, Limits limits, double rate, int max_in_fli
 // The workload shared by every phase.
 struct Workload {
   // One client per connection; call i goes over clients[i % size].
-  std::vector<densik::Client*> clients;
+  std::vector<std::unique_ptr<densik::Client>> clients;
   densik::Client& ClientOf(int64_t i) const {
     return *clients[static_cast<size_t>(i) % clients.size()];
   }
@@ -670,12 +671,10 @@ int main(int argc, char** argv) {
   }
   // Clients of one target share a connection unless each keeps its own.
   client_options.own_connections = config.connections > 1;
-  std::vector<std::unique_ptr<densik::Client>> clients;
   for (int k = 0; k < config.connections; ++k) {
-    clients.push_back(std::make_unique<densik::Client>(config.server, client_options));
-    w.clients.push_back(clients.back().get());
+    w.clients.push_back(std::make_unique<densik::Client>(config.server, client_options));
   }
-  densik::Client& client = *clients.front();
+  densik::Client& client = *w.clients.front();
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
   w.settings.avoidance = densik::tools::AvoidanceFromName(config.avoidance);
@@ -709,7 +708,7 @@ int main(int argc, char** argv) {
   const densik::Deadline ready = std::chrono::system_clock::now() +
                                  std::chrono::duration_cast<std::chrono::system_clock::duration>(
                                      std::chrono::duration<double>(config.timeout_s));
-  for (densik::Client* c : w.clients) {
+  for (const auto& c : w.clients) {
     if (!c->WaitUntilServing(ready)) {
       std::cerr << "densik-loadtest: " << config.server << " is not SERVING\n";
       return 3;

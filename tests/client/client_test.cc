@@ -9,10 +9,10 @@
 #include <future>
 #include <thread>
 
+#include "../common/tcp_sockets.h"
 #include "densik/client.h"
 #include "densik/map_io.h"
 #include "grid_source.h"
-#include "tcp_connections.h"
 #include "test_server.h"
 
 namespace densik {

@@ -10,10 +10,10 @@
 #include <sstream>
 #include <thread>
 
+#include "../common/tcp_sockets.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
 #include "run_command.h"
-#include "tcp_connections.h"
 #include "test_server.h"
 
 namespace densik {

@@ -3,11 +3,11 @@
 #pragma once
 
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "../common/tcp_sockets.h"
 
 namespace densik::testing {
 
@@ -27,36 +27,26 @@ inline std::vector<ListeningSocket> ListeningSockets(const std::string& pid) {
       inodes.insert(target.substr(8, target.size() - 9));
   }
   std::vector<ListeningSocket> sockets;
-  for (const char* table : {"/proc/net/tcp", "/proc/net/tcp6"}) {
-    std::ifstream in(table);
-    std::string line;
-    std::getline(in, line);  // header
-    while (std::getline(in, line)) {
-      std::istringstream fields(line);
-      std::string slot, local, remote, state, queues, timer, retransmits, uid, timeout, inode;
-      fields >> slot >> local >> remote >> state >> queues >> timer >> retransmits >> uid >>
-          timeout >> inode;
-      if (state != "0A" || !inodes.contains(inode)) continue;  // 0A: LISTEN
-      const size_t colon = local.find(':');
-      std::string hex = local.substr(0, colon);
-      // An IPv4 address on an IPv6 socket (gRPC's listeners): ::ffff:A.B.C.D.
-      if (hex.size() == 32 && hex.starts_with("0000000000000000FFFF0000")) hex = hex.substr(24);
-      ListeningSocket s;
-      s.port = std::stoi(local.substr(colon + 1), nullptr, 16);
-      if (hex == "0100007F") {
-        s.address = "127.0.0.1";
-      } else if (hex == "00000000") {
-        s.address = "0.0.0.0";
-      } else if (hex == "00000000000000000000000001000000") {
-        s.address = "::1";
-      } else if (hex == "00000000000000000000000000000000") {
-        s.address = "::";
-      } else {
-        s.address = hex;
-      }
-      sockets.push_back(s);
+  ForEachTcpSocket([&](const TcpSocketRow& row) {
+    if (row.state != "0A" || !inodes.contains(row.inode)) return;  // 0A: LISTEN
+    std::string hex = row.local_hex;
+    // An IPv4 address on an IPv6 socket (gRPC's listeners): ::ffff:A.B.C.D.
+    if (hex.size() == 32 && hex.starts_with("0000000000000000FFFF0000")) hex = hex.substr(24);
+    ListeningSocket s;
+    s.port = row.local_port;
+    if (hex == "0100007F") {
+      s.address = "127.0.0.1";
+    } else if (hex == "00000000") {
+      s.address = "0.0.0.0";
+    } else if (hex == "00000000000000000000000001000000") {
+      s.address = "::1";
+    } else if (hex == "00000000000000000000000000000000") {
+      s.address = "::";
+    } else {
+      s.address = hex;
     }
-  }
+    sockets.push_back(s);
+  });
   return sockets;
 }
 
