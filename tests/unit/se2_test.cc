@@ -45,6 +45,44 @@ TEST(Pose2Test, InverseAndBetween) {
   EXPECT_TRUE((a * p).isApprox(h.head<2>(), 1e-12));
 }
 
+// Composition wraps the angle sum with one correction and without WrapAngle's slow path. It
+// must give what the wrap with that path as a fallback gives, bit for bit, and stay within
+// [-pi, pi), at the interval's edges too (Between adds -theta, which is +pi for theta = -pi).
+double OneCorrectionThenWrapAngle(double a, double b) {
+  double sum = a + b;
+  if (sum >= kPi) {
+    sum -= 2.0 * kPi;
+  } else if (sum < -kPi) {
+    sum += 2.0 * kPi;
+  }
+  return WrapAngle(sum);
+}
+
+TEST(Pose2Test, ComposedAnglesNeedNoSecondWrapAtTheEdges) {
+  const double below_pi = std::nextafter(kPi, 0.0);
+  const double above_minus_pi = std::nextafter(-kPi, 0.0);
+  const double edges[] = {-kPi,      above_minus_pi, -kPi / 2, -1e-300, 0.0,
+                          1e-300,    kPi / 2,        below_pi, -3.0,    3.0,
+                          kPi - 1.0, -kPi + 1.0,     2.0,      -2.0};
+  for (const double a : edges) {
+    for (const double b : edges) {
+      const Pose2 pa(0.0, 0.0, a);
+      const Pose2 pb(0.0, 0.0, b);
+      ASSERT_EQ(pa.theta(), a);
+      const double composed = (pa * pb).theta();
+      EXPECT_EQ(composed, OneCorrectionThenWrapAngle(a, b)) << a << " + " << b;
+      EXPECT_GE(composed, -kPi);
+      EXPECT_LT(composed, kPi);
+      const double between = pa.Between(pb).theta();
+      EXPECT_EQ(between, OneCorrectionThenWrapAngle(b, -a)) << b << " - " << a;
+      EXPECT_GE(between, -kPi);
+      EXPECT_LT(between, kPi);
+    }
+  }
+  // Non-finite angles stay non-finite.
+  EXPECT_TRUE(std::isnan((Pose2(0.0, 0.0, std::nan("")) * Pose2(0.0, 0.0, 1.0)).theta()));
+}
+
 TEST(PoseErrorTest, Equation15WithWrappedAngle) {
   const Pose2 target(1.0, 2.0, kPi - 0.1);
   const Pose2 reached(1.3, 1.6, -kPi + 0.1);  // 0.2 rad apart across the wrap
