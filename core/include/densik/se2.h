@@ -71,10 +71,11 @@ class Pose2 {
   }
 
  private:
-  // Sum of two angles already in [-pi, pi) (or not finite), wrapped back into it without fmod.
-  // One correction is enough, and exact: the rounded sum lies in [-2 pi, 2 pi - 2 ulp], and
-  // subtracting 2 pi from a value within a factor of two of it is exact (Sterbenz), so the
-  // result lies in [-pi, pi). Non-finite sums stay non-finite, as WrapAngle would leave them.
+  // Sum of two angles in [-pi, pi] (Between passes -theta, which is pi for theta = -pi) or not
+  // finite, wrapped into [-pi, pi) without fmod. One correction is enough, and exact: the
+  // rounded sum lies in [-2 pi, 2 pi], and adding or subtracting 2 pi to a value within a
+  // factor of two of it is exact (Sterbenz), so the result lies in [-pi, pi). Non-finite sums
+  // stay non-finite, as WrapAngle would leave them.
   // No call to WrapAngle's slow path here: a call on this path, taken or not, made the
   // compiler keep the composed pose on the stack and read it back in halves that could not be
   // forwarded from its stores, a stall on every candidate of a solve.
