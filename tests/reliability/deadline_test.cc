@@ -3,6 +3,7 @@
 // DEADLINE_EXCEEDED promptly, leaving the workers free; cancelled SolveStreams end and their
 // reactors are deleted, however many times it happens.
 #include <algorithm>
+#include <cmath>
 #include <future>
 #include <iostream>
 #include <thread>
@@ -21,18 +22,21 @@ double SecondsSince(Clock::time_point start) {
 class DeadlineTest : public ::testing::Test {
  protected:
   static constexpr int kRepeats = 20;  // 168,000 targets: about a second of ABC on two workers
+  // A faster machine gets a larger batch, up to this many repeats (840,000 targets, a request
+  // of about 24 MB within the server's 64 MB limit).
+  static constexpr int kMaxRepeats = 100;
 
   static void SetUpTestSuite() {
     server::ServerConfig config = CachedConfig(/*metrics=*/true);
-    config.limits.max_batch = 200000;
+    config.limits.max_batch = kMaxRepeats * 8400;
     server_ = StartServer(config).release();
   }
   static void TearDownTestSuite() { delete server_; }
 
   void SetUp() override { stub_ = v1::InverseKinematics::NewStub(Connect(server_->port())); }
 
-  // A batch of every bench target kRepeats times, ABC, against bench map 1 by map_id.
-  v1::SolveBatchRequest LargeBatch() {
+  // A batch of every bench target `repeats` times, ABC, against bench map 1 by map_id.
+  v1::SolveBatchRequest LargeBatch(int repeats = kRepeats) {
     v1::PutObstacleMapRequest put;
     *put.mutable_grid() = ToWire(BenchMap(1));
     v1::PutObstacleMapResponse id;
@@ -41,7 +45,7 @@ class DeadlineTest : public ::testing::Test {
     batch.set_map_id(id.map_id());
     batch.mutable_options()->set_avoidance(v1::AVOIDANCE_ABC);
     const std::vector<Pose2> targets = BenchTargets();
-    for (int r = 0; r < kRepeats; ++r) {
+    for (int r = 0; r < repeats; ++r) {
       for (const Pose2& t : targets) *batch.add_targets() = ToWire(t);
     }
     return batch;
@@ -54,7 +58,7 @@ class DeadlineTest : public ::testing::Test {
 server::Server* DeadlineTest::server_ = nullptr;
 
 TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorkers) {
-  const v1::SolveBatchRequest batch = LargeBatch();
+  v1::SolveBatchRequest batch = LargeBatch();
   // The whole batch takes far longer than the deadline: a twentieth of it (by count), timed,
   // makes sure the test proves something on any machine.
   v1::SolveBatchRequest part = batch;
@@ -63,7 +67,17 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   v1::SolveBatchResponse part_response;
   const Clock::time_point part_start = Clock::now();
   ASSERT_TRUE(stub_->SolveBatch(Context(60).get(), part, &part_response).ok());
-  const double full_estimate_s = 20.0 * SecondsSince(part_start);
+  double full_estimate_s = 20.0 * SecondsSince(part_start);
+  // Solves get faster (a machine of 2026-12-20 solved the 168,000 targets in 0.9 s): grow the
+  // batch until it takes at least ten times the shortest deadline below.
+  constexpr double kWantedS = 10 * 0.3;
+  if (full_estimate_s < kWantedS) {
+    const double per_repeat_s = full_estimate_s / kRepeats;
+    const int repeats =
+        std::min(kMaxRepeats, static_cast<int>(std::ceil(kWantedS / std::max(per_repeat_s, 1e-6))));
+    batch = LargeBatch(repeats);
+    full_estimate_s = per_repeat_s * repeats;
+  }
 
   const std::string metrics_before = HttpGetMetrics(server_->metrics_port());
   const double solves_before = SolvesTotal(metrics_before);
