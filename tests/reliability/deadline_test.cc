@@ -25,10 +25,12 @@ class DeadlineTest : public ::testing::Test {
   // A faster machine gets a larger batch, up to this many repeats (840,000 targets, a request
   // of about 24 MB within the server's 64 MB limit).
   static constexpr int kMaxRepeats = 100;
+  // The shortest deadline the expired-batch test sets.
+  static constexpr double kShortestDeadlineS = 0.3;
 
   static void SetUpTestSuite() {
     server::ServerConfig config = CachedConfig(/*metrics=*/true);
-    config.limits.max_batch = kMaxRepeats * 8400;
+    config.limits.max_batch = kMaxRepeats * static_cast<int>(BenchTargets().size());
     server_ = StartServer(config).release();
   }
   static void TearDownTestSuite() { delete server_; }
@@ -70,7 +72,7 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   double full_estimate_s = 20.0 * SecondsSince(part_start);
   // Solves get faster (a machine of 2026-12-20 solved the 168,000 targets in 0.9 s): grow the
   // batch until it takes at least ten times the shortest deadline below.
-  constexpr double kWantedS = 10 * 0.3;
+  constexpr double kWantedS = 10 * kShortestDeadlineS;
   if (full_estimate_s < kWantedS) {
     const double per_repeat_s = full_estimate_s / kRepeats;
     const int repeats =
@@ -86,7 +88,7 @@ TEST_F(DeadlineTest, ExpiredBatchAnswersDeadlineExceededPromptlyAndFreesTheWorke
   // batch: an eighth of it, at least 0.3 s. A fixed 0.3 s was too short under TSan on a loaded
   // machine (the whole batch about 45 s): gRPC expired the call before the request had arrived,
   // the handler never ran and the server counted no SolveBatch at all.
-  const double deadline_s = std::max(0.3, full_estimate_s / 8);
+  const double deadline_s = std::max(kShortestDeadlineS, full_estimate_s / 8);
   ASSERT_GT(full_estimate_s, 4 * deadline_s) << "the batch is too small to outlast its deadline";
   v1::SolveBatchResponse response;
   const Clock::time_point start = Clock::now();
