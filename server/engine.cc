@@ -48,17 +48,18 @@ v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
 }
 
 Engine::Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
-               MetricsRegistry& metrics)
-    : limits_(limits),
-      maps_(map_cache_bytes),
-      pool_(threads),
-      solves_(metrics.AddCounter("densik_solves_total", "Solves by outcome", {"outcome"})) {
+               prometheus::Registry& metrics)
+    : limits_(limits), maps_(map_cache_bytes), pool_(threads) {
+  auto& solves = prometheus::BuildCounter()
+                     .Name("densik_solves_total")
+                     .Help("Solves by outcome")
+                     .Register(metrics);
   for (v1::Outcome o : {v1::OUTCOME_CONVERGED, v1::OUTCOME_NOT_CONVERGED, v1::OUTCOME_COLLISION,
                         v1::OUTCOME_UNREACHABLE}) {
     std::string name = v1::Outcome_Name(o).substr(std::string_view("OUTCOME_").size());
     std::transform(name.begin(), name.end(), name.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    outcome_counters_[o] = &solves_.With({name});
+    outcome_counters_[o] = &solves.Add({{"outcome", name}});
   }
 }
 

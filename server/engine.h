@@ -13,6 +13,8 @@
 #include <vector>
 
 #include <grpcpp/support/status.h>
+#include <prometheus/counter.h>
+#include <prometheus/registry.h>
 
 #include "convert.h"
 #include "densik/density.h"
@@ -23,7 +25,6 @@
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 #include "map_registry.h"
-#include "metrics.h"
 #include "thread_pool.h"
 
 namespace densik::server {
@@ -86,7 +87,7 @@ class Engine {
  public:
   /// @param threads worker threads of SolveBatch (>= 1).
   Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
-         MetricsRegistry& metrics);
+         prometheus::Registry& metrics);
   ~Engine();
 
   /// Makes the manipulators available; until then every solve answers UNAVAILABLE. Once.
@@ -141,8 +142,7 @@ class Engine {
   ThreadPool pool_;
   std::atomic<const Catalog*> catalog_{nullptr};
   std::unique_ptr<const Catalog> owned_catalog_;
-  Family<Counter>& solves_;
-  Counter* outcome_counters_[5] = {};
+  prometheus::Counter* outcome_counters_[5] = {};
 };
 
 }  // namespace densik::server

@@ -3,6 +3,9 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/impl/server_builder_option.h>
+#include <prometheus/counter.h>
+#include <prometheus/exposer.h>
+#include <prometheus/gauge.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -70,54 +73,72 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
     config_.metrics_listen = MetricsListenAddress(config_.metrics_listen);
   }
   credentials_ = MakeServerCredentials(config_.tls);  // checks the TLS files before anything
-  metrics_ = std::make_unique<MetricsRegistry>();
-  service_metrics_ = std::make_unique<ServiceMetrics>(*metrics_);
-  engine_ =
-      std::make_unique<Engine>(config_.limits, config_.map_cache_bytes, config_.threads, *metrics_);
+  metrics_ = std::make_shared<RefreshedRegistry>();
+  service_metrics_ = std::make_unique<ServiceMetrics>(metrics_->registry());
+  engine_ = std::make_unique<Engine>(config_.limits, config_.map_cache_bytes, config_.threads,
+                                     metrics_->registry());
   health_ = std::make_unique<HealthService>(std::vector<std::string>{kServiceName});
   service_ = std::make_unique<InverseKinematicsService>(*engine_, *service_metrics_);
+  AddStateMetrics();
+}
 
-  metrics_
-      ->AddGauge("densik_build_info", "densik, gRPC and protobuf versions (value 1)",
-                 {"version", "grpc", "protobuf"})
-      .With({DENSIK_VERSION, grpc::Version(),
-             google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION)})
+namespace {
+
+prometheus::Gauge& AddGauge(prometheus::Registry& registry, const std::string& name,
+                            const std::string& help) {
+  return prometheus::BuildGauge().Name(name).Help(help).Register(registry).Add({});
+}
+
+}  // namespace
+
+void Server::AddStateMetrics() {
+  prometheus::Registry& registry = metrics_->registry();
+  prometheus::BuildGauge()
+      .Name("densik_build_info")
+      .Help("densik, gRPC and protobuf versions (value 1)")
+      .Register(registry)
+      .Add({{"version", DENSIK_VERSION},
+            {"grpc", grpc::Version()},
+            {"protobuf", google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION)}})
       .Set(1);
-  Gauge& serving =
-      metrics_->AddGauge("densik_serving", "1 once the densities are resident").With({});
-  Family<Gauge>& density_bytes = metrics_->AddGauge(
-      "densik_density_bytes", "Memory held by the density functions", {"manipulator"});
-  Gauge& maps = metrics_->AddGauge("densik_maps_cached", "Obstacle maps held").With({});
-  Gauge& map_bytes =
-      metrics_->AddGauge("densik_map_cache_bytes", "Bytes held by obstacle maps and their fields")
-          .With({});
-  Gauge& map_capacity =
-      metrics_->AddGauge("densik_map_cache_capacity_bytes", "Bound of the map cache").With({});
-  Counter& evictions =
-      metrics_->AddCounter("densik_map_cache_evictions_total", "Maps evicted from the map cache")
-          .With({});
-  Gauge& inflight =
-      metrics_->AddGauge("densik_inflight_calls", "Calls in progress (a stream counts once)")
-          .With({});
-  metrics_->AddCollector(
-      [this, &inflight, &serving, &density_bytes, &maps, &map_bytes, &map_capacity, &evictions] {
-        inflight.Set(service_metrics_->inflight());
-        const MapRegistry::Stats stats = engine_->maps().stats();
-        maps.Set(static_cast<double>(stats.maps));
-        map_bytes.Set(static_cast<double>(stats.bytes));
-        map_capacity.Set(static_cast<double>(stats.capacity_bytes));
-        evictions.Increment(stats.evictions - evictions.value());  // mirrors the registry's count
-        const Catalog* catalog = engine_->catalog();
-        serving.Set(catalog != nullptr ? 1.0 : 0.0);
-        if (catalog != nullptr) {
-          for (const auto& m : catalog->manipulators()) {
-            density_bytes.With({m->manipulator.name()})
-                .Set(static_cast<double>(m->densities.memory_bytes()));
-          }
-        }
-      });
-  Gauge& streams = metrics_->AddGauge("densik_streams_open", "SolveStream calls open").With({});
-  metrics_->AddCollector([this, &streams] { streams.Set(service_->open_streams()); });
+  prometheus::Gauge& serving =
+      AddGauge(registry, "densik_serving", "1 once the densities are resident");
+  prometheus::Family<prometheus::Gauge>& density_bytes =
+      prometheus::BuildGauge()
+          .Name("densik_density_bytes")
+          .Help("Memory held by the density functions")
+          .Register(registry);
+  prometheus::Gauge& maps = AddGauge(registry, "densik_maps_cached", "Obstacle maps held");
+  prometheus::Gauge& map_bytes =
+      AddGauge(registry, "densik_map_cache_bytes", "Bytes held by obstacle maps and their fields");
+  prometheus::Gauge& map_capacity =
+      AddGauge(registry, "densik_map_cache_capacity_bytes", "Bound of the map cache");
+  prometheus::Counter& evictions = prometheus::BuildCounter()
+                                       .Name("densik_map_cache_evictions_total")
+                                       .Help("Maps evicted from the map cache")
+                                       .Register(registry)
+                                       .Add({});
+  prometheus::Gauge& inflight =
+      AddGauge(registry, "densik_inflight_calls", "Calls in progress (a stream counts once)");
+  prometheus::Gauge& streams = AddGauge(registry, "densik_streams_open", "SolveStream calls open");
+  metrics_->AddRefresh([this, &inflight, &serving, &density_bytes, &maps, &map_bytes, &map_capacity,
+                        &evictions, &streams] {
+    inflight.Set(service_metrics_->inflight());
+    streams.Set(service_->open_streams());
+    const MapRegistry::Stats stats = engine_->maps().stats();
+    maps.Set(static_cast<double>(stats.maps));
+    map_bytes.Set(static_cast<double>(stats.bytes));
+    map_capacity.Set(static_cast<double>(stats.capacity_bytes));
+    // Mirrors the registry's count (refreshes run one at a time).
+    evictions.Increment(static_cast<double>(stats.evictions) - evictions.Value());
+    const Catalog* catalog = engine_->catalog();
+    serving.Set(catalog != nullptr ? 1.0 : 0.0);
+    if (catalog == nullptr) return;
+    for (const auto& m : catalog->manipulators()) {
+      density_bytes.Add({{"manipulator", m->manipulator.name()}})
+          .Set(static_cast<double>(m->densities.memory_bytes()));
+    }
+  });
 }
 
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
@@ -139,18 +160,30 @@ void Server::Start() {
     grpc_server_.reset();
     throw std::runtime_error("cannot listen on " + config_.listen);
   }
-  if (!config_.metrics_listen.empty()) {
-    metrics_http_ = std::make_unique<MetricsHttpServer>(*metrics_, config_.metrics_listen);
+  if (!config_.metrics_listen.empty()) StartMetricsEndpoint();
+}
+
+void Server::StartMetricsEndpoint() {
+  try {
+    exposer_ = std::make_unique<prometheus::Exposer>(config_.metrics_listen, 2);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("metrics: cannot listen on " + config_.metrics_listen + ": " +
+                             e.what());
   }
+  exposer_->RegisterCollectable(metrics_);
 }
 
 int Server::inflight_calls() const { return service_metrics_->inflight(); }
 
-std::string Server::MetricsExposition() const { return metrics_->Expose(); }
+std::string Server::MetricsExposition() const { return TextExposition(*metrics_); }
 
 int Server::open_streams() const { return service_->open_streams(); }
 
-int Server::metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
+int Server::metrics_port() const {
+  if (!exposer_) return 0;
+  const std::vector<int> ports = exposer_->GetListeningPorts();
+  return ports.empty() ? 0 : ports.front();
+}
 
 void Server::LoadDensities() {
   auto catalog = std::make_unique<Catalog>();
@@ -246,7 +279,7 @@ void Server::Shutdown(std::chrono::milliseconds drain) {
     grpc_server_->Wait();
   }
   engine_->Stop();
-  metrics_http_.reset();
+  exposer_.reset();
 }
 
 }  // namespace densik::server

@@ -18,14 +18,16 @@ namespace grpc {
 class Server;
 class ServerCredentials;
 }  // namespace grpc
+namespace prometheus {
+class Exposer;
+}  // namespace prometheus
 
 namespace densik::server {
 
 class Engine;
 class HealthService;
 class InverseKinematicsService;
-class MetricsHttpServer;
-class MetricsRegistry;
+class RefreshedRegistry;
 class ServiceMetrics;
 
 /// The service name of densik's API, as the health service knows it.
@@ -101,16 +103,20 @@ class Server {
   void Shutdown(std::chrono::milliseconds drain);
 
  private:
+  // The gauges and counters that mirror state held elsewhere, refreshed at each collection.
+  void AddStateMetrics();
+  void StartMetricsEndpoint();
+
   ServerConfig config_;
   std::vector<Manipulator> manipulators_;
-  std::unique_ptr<MetricsRegistry> metrics_;
+  std::shared_ptr<RefreshedRegistry> metrics_;
   std::unique_ptr<ServiceMetrics> service_metrics_;
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<HealthService> health_;
   std::unique_ptr<InverseKinematicsService> service_;
   std::shared_ptr<grpc::ServerCredentials> credentials_;
   std::unique_ptr<grpc::Server> grpc_server_;
-  std::unique_ptr<MetricsHttpServer> metrics_http_;
+  std::unique_ptr<prometheus::Exposer> exposer_;
   std::vector<DensityOrigin> origins_;
   int port_ = 0;
   bool shut_down_ = false;

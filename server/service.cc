@@ -6,6 +6,8 @@
 #include <atomic>
 #include <memory>
 
+#include "metrics.h"
+
 namespace densik::server {
 
 namespace {
@@ -172,28 +174,31 @@ const char* ServiceMetrics::MethodName(Method method) {
   return kNames[method];
 }
 
-ServiceMetrics::ServiceMetrics(MetricsRegistry& registry)
-    : requests_(registry.AddCounter("densik_requests_total",
-                                    "Requests by method and status code (SolveStream: messages)",
-                                    {"method", "code"})) {
-  Family<Histogram>& latency = registry.AddHistogram(
-      "densik_request_duration_seconds",
-      "Server-side latency from request arrival to response (SolveStream: per message)", {"method"},
-      DefaultLatencyBuckets());
+ServiceMetrics::ServiceMetrics(prometheus::Registry& registry)
+    : requests_(prometheus::BuildCounter()
+                    .Name("densik_requests_total")
+                    .Help("Requests by method and status code (SolveStream: messages)")
+                    .Register(registry)) {
+  auto& latency =
+      prometheus::BuildHistogram()
+          .Name("densik_request_duration_seconds")
+          .Help("Server-side latency from request arrival to response (SolveStream: per message)")
+          .Register(registry);
   for (int m = 0; m < kNumMethods; ++m) {
-    latency_[static_cast<size_t>(m)] = &latency.With({MethodName(static_cast<Method>(m))});
+    latency_[static_cast<size_t>(m)] =
+        &latency.Add({{"method", MethodName(static_cast<Method>(m))}}, DefaultLatencyBuckets());
   }
 }
 
-Counter& ServiceMetrics::Requests(Method method, grpc::StatusCode code) {
+prometheus::Counter& ServiceMetrics::Requests(Method method, grpc::StatusCode code) {
   int index = static_cast<int>(code);
   if (index < 0 || index >= kNumCodes) index = static_cast<int>(grpc::StatusCode::UNKNOWN);
-  std::atomic<Counter*>& slot =
+  std::atomic<prometheus::Counter*>& slot =
       requests_by_code_[static_cast<size_t>(method)][static_cast<size_t>(index)];
-  Counter* counter = slot.load(std::memory_order_acquire);
+  prometheus::Counter* counter = slot.load(std::memory_order_acquire);
   if (counter == nullptr) {
     // Racing first calls get the same child from the family and store the same pointer.
-    counter = &requests_.With({MethodName(method), CodeName(code)});
+    counter = &requests_.Add({{"method", MethodName(method)}, {"code", CodeName(code)}});
     slot.store(counter, std::memory_order_release);
   }
   return *counter;

@@ -4,6 +4,10 @@
 
 #include <google/protobuf/arena.h>
 #include <grpcpp/support/message_allocator.h>
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
 
 #include <array>
 #include <atomic>
@@ -13,7 +17,6 @@
 #include "densik/v1/arena_options.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
 #include "engine.h"
-#include "metrics.h"
 
 namespace densik::server {
 
@@ -57,7 +60,7 @@ class ServiceMetrics {
   };
   static const char* MethodName(Method method);
 
-  explicit ServiceMetrics(MetricsRegistry& registry);
+  explicit ServiceMetrics(prometheus::Registry& registry);
 
   /// Records one finished call (for SolveStream: one message) and logs it when it failed.
   void Record(Method method, const grpc::Status& status,
@@ -78,13 +81,14 @@ class ServiceMetrics {
   void Record(Method method, const grpc::Status& status,
               std::chrono::steady_clock::time_point start, const std::string* peer,
               const grpc::ServerContextBase* context);
-  // The child of requests_ for a method and code, looked up once: Family::With builds the
-  // label values and takes the family's lock, which every call on both cores would share.
-  Counter& Requests(Method method, grpc::StatusCode code);
+  // The child of requests_ for a method and code, looked up once: Family::Add builds the
+  // labels and takes the family's lock, which every call on both cores would share.
+  prometheus::Counter& Requests(Method method, grpc::StatusCode code);
 
-  Family<Counter>& requests_;
-  std::array<std::array<std::atomic<Counter*>, kNumCodes>, kNumMethods> requests_by_code_{};
-  std::array<Histogram*, kNumMethods> latency_{};
+  prometheus::Family<prometheus::Counter>& requests_;
+  std::array<std::array<std::atomic<prometheus::Counter*>, kNumCodes>, kNumMethods>
+      requests_by_code_{};
+  std::array<prometheus::Histogram*, kNumMethods> latency_{};
   std::atomic<int> inflight_{0};
 };
 

@@ -22,6 +22,7 @@ gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
 # densik_client, densik-cli and densik-loadtest against in-process servers.
 if(DENSIK_BUILD_SERVER)
   add_subdirectory(client)
+  add_subdirectory(server)
   add_subdirectory(replicas)
   add_subdirectory(security)
   add_subdirectory(reliability)

@@ -21,7 +21,7 @@ server::Engine& FuzzEngine() {
   // result is what counts, and the logging would dominate the iteration time.
   static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
   (void)quiet;
-  static server::MetricsRegistry* metrics = new server::MetricsRegistry();
+  static prometheus::Registry* metrics = new prometheus::Registry();
   static server::Engine* engine = [] {
     auto* e = new server::Engine(FuzzLimits(), size_t{4} << 20, 1, *metrics);
     auto catalog = std::make_unique<server::Catalog>();

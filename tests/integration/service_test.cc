@@ -433,14 +433,14 @@ TEST_F(ServiceTest, MetricsAreExposed) {
   const std::string text = HttpGet(server_->metrics_port(), "/metrics");
   EXPECT_NE(text.find("200 OK"), std::string::npos);
   for (const char* expected :
-       {"densik_requests_total{method=\"Ping\",code=\"OK\"}",
-        "densik_requests_total{method=\"Solve\",code=\"INVALID_ARGUMENT\"}",
+       {"densik_requests_total{code=\"OK\",method=\"Ping\"}",
+        "densik_requests_total{code=\"INVALID_ARGUMENT\",method=\"Solve\"}",
         "densik_request_duration_seconds_bucket{method=\"Solve\",le=\"+Inf\"}",
         "densik_request_duration_seconds_count{method=\"Solve\"}",
         "densik_solves_total{outcome=\"converged\"}",
         "densik_density_bytes{manipulator=\"paper-17\"}", "densik_maps_cached ",
         "densik_map_cache_bytes ", "densik_serving 1", "densik_inflight_calls ",
-        "densik_build_info{version=\"0.1.0\""}) {
+        "densik_build_info{", "version=\"0.1.0\"}"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
   }
 }
@@ -450,7 +450,7 @@ TEST_F(ServiceTest, MetricsAreExposed) {
 // range counts as UNKNOWN (as its name reads in the log). 20 is such a code and still a value
 // of the enumeration (its range is 0..31), which 99 would not be.
 TEST(ServiceMetricsTest, CountsCallsByMethodAndCode) {
-  server::MetricsRegistry registry;
+  prometheus::Registry registry;
   server::ServiceMetrics metrics(registry);
   const auto now = std::chrono::steady_clock::now();
   const std::string peer = "ipv4:127.0.0.1:1";
@@ -462,7 +462,7 @@ TEST(ServiceMetricsTest, CountsCallsByMethodAndCode) {
                  peer);
   metrics.Record(server::ServiceMetrics::kSolve, grpc::Status(grpc::StatusCode::UNKNOWN, "x"), now,
                  peer);
-  const std::string text = registry.Expose();
+  const std::string text = server::TextExposition(registry);
   EXPECT_EQ(densik::testing::RequestCount(text, "Ping", "OK"), 3u) << text;
   EXPECT_EQ(densik::testing::RequestCount(text, "Solve", "INVALID_ARGUMENT"), 1u) << text;
   EXPECT_EQ(densik::testing::RequestCount(text, "Solve", "UNKNOWN"), 2u) << text;
