@@ -2,8 +2,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(benchmark REQUIRED)
 
-add_executable(densik-sim densik_sim.cc)
-target_link_libraries(densik-sim PRIVATE densik::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(densik-sim densik_sim.cc sim_report.cc sim_variant.cc)
+target_link_libraries(densik-sim PRIVATE densik::core densik::svg CLI11::CLI11
+                                         nlohmann_json::nlohmann_json)
 
 add_executable(densik-microbench microbench.cc)
 target_link_libraries(densik-microbench PRIVATE densik::core benchmark::benchmark)

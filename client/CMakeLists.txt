@@ -23,17 +23,15 @@ set_target_properties(densik_client PROPERTIES POSITION_INDEPENDENT_CODE ON EXPO
 add_library(densik_loadstats STATIC loadtest/stats.cc)
 target_include_directories(densik_loadstats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/loadtest)
 
-# Obstacle sources, figures and flag names shared by the CLI and the load tester.
-add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc cli/option_names.cc)
-target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(densik_client_tools PUBLIC densik::core densik::proto)
+add_subdirectory(tools)
 
 add_executable(densik-cli cli/main.cc)
-target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI11::CLI11
+target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools densik::svg CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
 
-add_executable(densik-loadtest loadtest/main.cc)
-target_link_libraries(densik-loadtest PRIVATE densik::client densik_client_tools densik_loadstats
+add_executable(densik-loadtest loadtest/main.cc loadtest/loops.cc loadtest/measure.cc
+                               loadtest/report.cc loadtest/workload.cc)
+target_link_libraries(densik-loadtest PRIVATE densik::client densik_client_tools densik_loadstats densik::svg
                                               CLI11::CLI11 nlohmann_json::nlohmann_json
                                               absl::synchronization Threads::Threads)
 

@@ -23,9 +23,9 @@
 #include "densik/client.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
+#include "densik/viz/arm_figure.h"
 #include "grid_source.h"
 #include "option_names.h"
-#include "svg.h"
 #include "tls_flags.h"
 
 namespace {
@@ -117,6 +117,29 @@ std::string VerdictText(densik::v1::Verdict verdict) {
   return name.rfind("VERDICT_", 0) == 0 ? name.substr(8) : name;
 }
 
+// The arm over the map. The base pose comes from the model: one more call, only when a figure
+// is wanted.
+bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveArgs& a,
+                    const densik::OccupancyGrid* grid, const densik::Pose2& target,
+                    const densik::SolveResult& result) {
+  densik::Pose2 base;
+  const densik::ManipulatorResult model = client.GetManipulator(a.manipulator, DeadlineOf(g));
+  if (model.ok()) {
+    const auto& b = model.manipulator.base();
+    base = densik::Pose2(b.x(), b.y(), b.theta());
+  }
+  const densik::Solution& s = result.solution;
+  const densik::viz::ArmFigure figure{
+      grid,
+      base,
+      {{s.frames, target, s.collision_free ? "#1f77b4" : "#d62728"}},
+      std::string(densik::OutcomeName(result.outcome)) + ", error " + std::to_string(s.error)};
+  std::ofstream out(a.svg_file);
+  out << densik::viz::ArmFigureSvg(figure);
+  if (!out) std::cerr << "densik-cli: cannot write " << a.svg_file << "\n";
+  return static_cast<bool>(out);
+}
+
 int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::optional<densik::OccupancyGrid> grid;
   try {
@@ -152,22 +175,9 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   const densik::Solution& s = result.solution;
   const double solve_us = std::chrono::duration<double, std::micro>(s.solve_time).count();
 
-  if (!a.svg_file.empty()) {
-    // The base pose comes from the model; one more call, only when a figure is wanted.
-    densik::Pose2 base;
-    const densik::ManipulatorResult model = client.GetManipulator(a.manipulator, DeadlineOf(g));
-    if (model.ok()) {
-      const auto& b = model.manipulator.base();
-      base = densik::Pose2(b.x(), b.y(), b.theta());
-    }
-    std::ofstream out(a.svg_file);
-    out << densik::tools::ArmSvg(
-        grid ? &*grid : nullptr, base, s.frames, target, s.collision_free,
-        std::string(densik::OutcomeName(result.outcome)) + ", error " + std::to_string(s.error));
-    if (!out) {
-      std::cerr << "densik-cli: cannot write " << a.svg_file << "\n";
-      return kLocalError;
-    }
+  if (!a.svg_file.empty() &&
+      !WriteArmFigure(client, g, a, grid ? &*grid : nullptr, target, result)) {
+    return kLocalError;
   }
 
   if (g.json) {
@@ -315,22 +325,16 @@ int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismat
   return kOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  GlobalOptions g;
-  CLI::App app{"densik-cli: calls densik-server"};
-  app.add_option("--server", g.server, "gRPC target: HOST:PORT, dns:///host:port, ipv4:A,B")
-      ->capture_default_str();
-  app.add_option("--timeout", g.timeout_s, "deadline of each call, in seconds")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_flag("--json", g.json, "print JSON instead of text");
-  densik::tools::AddTlsFlags(app, g.tls);
-  app.require_subcommand(1);
-
+// Every flag of every subcommand.
+struct CliOptions {
+  GlobalOptions global;
   SolveArgs solve;
-  CLI::App* solve_cmd = app.add_subcommand("solve", "inverse kinematics for one target pose");
+  std::string info_name;
+  std::string put_file;
+  bool allow_mismatch = false;
+};
+
+void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
   solve_cmd->add_option("--x", solve.x, "target x (length units)")->required();
   solve_cmd->add_option("--y", solve.y, "target y (length units)")->required();
   solve_cmd->add_option("--theta", solve.theta, "target orientation (radians)")->required();
@@ -377,37 +381,60 @@ int main(int argc, char** argv) {
       ->add_option("--time-budget-ms", solve.time_budget_ms,
                    "search time budget (default: the server's)")
       ->check(CLI::PositiveNumber);
+}
 
-  std::string info_name;
-  CLI::App* info_cmd = app.add_subcommand("info", "the manipulators the server holds");
-  info_cmd->add_option("--manipulator", info_name, "only this one");
+// The subcommands, in `commands` in the order solve, info, health, put-map.
+void AddFlags(CLI::App& app, CliOptions& o, std::vector<CLI::App*>& commands) {
+  GlobalOptions& g = o.global;
+  app.add_option("--server", g.server, "gRPC target: HOST:PORT, dns:///host:port, ipv4:A,B")
+      ->capture_default_str();
+  app.add_option("--timeout", g.timeout_s, "deadline of each call, in seconds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", g.json, "print JSON instead of text");
+  densik::tools::AddTlsFlags(app, g.tls);
+  app.require_subcommand(1);
 
-  CLI::App* health_cmd =
-      app.add_subcommand("health", "grpc.health.v1 status (exit 0 only when SERVING)");
-
-  std::string put_file;
-  bool allow_mismatch = false;
+  commands.push_back(app.add_subcommand("solve", "inverse kinematics for one target pose"));
+  AddSolveFlags(commands.back(), o.solve);
+  commands.push_back(app.add_subcommand("info", "the manipulators the server holds"));
+  commands.back()->add_option("--manipulator", o.info_name, "only this one");
+  commands.push_back(
+      app.add_subcommand("health", "grpc.health.v1 status (exit 0 only when SERVING)"));
   CLI::App* put_cmd = app.add_subcommand("put-map", "register a map_server map, print its id");
-  put_cmd->add_option("file", put_file, "map_server YAML file")
+  commands.push_back(put_cmd);
+  put_cmd->add_option("file", o.put_file, "map_server YAML file")
       ->required()
       ->check(CLI::ExistingFile);
-  put_cmd->add_flag("--allow-digest-mismatch", allow_mismatch,
+  put_cmd->add_flag("--allow-digest-mismatch", o.allow_mismatch,
                     "do not fail when the server's id differs from the local digest");
+}
 
+int Run(const CliOptions& o, const std::vector<CLI::App*>& commands) {
+  try {
+    if (*commands[0]) return RunSolve(o.global, o.solve);
+    if (*commands[1]) return RunInfo(o.global, o.info_name);
+    if (*commands[2]) return RunHealth(o.global);
+    if (*commands[3]) return RunPutMap(o.global, o.put_file, o.allow_mismatch);
+  } catch (const std::exception& e) {
+    std::cerr << "densik-cli: " << e.what() << "\n";
+    return kLocalError;
+  }
+  return kUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"densik-cli: calls densik-server"};
+  CliOptions options;
+  std::vector<CLI::App*> commands;
+  AddFlags(app, options, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? kOk : kUsage;
   }
-  try {
-    if (*solve_cmd) return RunSolve(g, solve);
-    if (*info_cmd) return RunInfo(g, info_name);
-    if (*health_cmd) return RunHealth(g);
-    if (*put_cmd) return RunPutMap(g, put_file, allow_mismatch);
-  } catch (const std::exception& e) {
-    std::cerr << "densik-cli: " << e.what() << "\n";
-    return kLocalError;
-  }
-  return kUsage;
+  return Run(options, commands);
 }

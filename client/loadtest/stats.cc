@@ -48,4 +48,20 @@ std::vector<HistogramBin> Histogram(std::span<const double> sorted, int bins) {
   return out;
 }
 
+std::vector<PercentileValue> PercentileCurve(std::span<const double> sorted) {
+  std::vector<PercentileValue> curve;
+  if (sorted.empty()) return curve;
+  const double n = static_cast<double>(sorted.size());
+  constexpr int kPerDecade = 20;
+  for (int k = 0;; ++k) {
+    const double tail = std::pow(10.0, -static_cast<double>(k) / kPerDecade);  // 1 - p
+    if (tail * n < 1.0) break;
+    const double p = 100.0 * (1.0 - tail);
+    curve.push_back({p, Percentile(sorted, p)});
+  }
+  const double deepest = 100.0 * (1.0 - 1.0 / n);
+  if (curve.back().percentile < deepest) curve.push_back({deepest, sorted.back()});
+  return curve;
+}
+
 }  // namespace densik::loadtest

@@ -33,4 +33,16 @@ struct HistogramBin {
 /// all samples are equal, none when there is no sample.
 std::vector<HistogramBin> Histogram(std::span<const double> sorted, int bins);
 
+/// A latency at a percentile (0 <= percentile < 100).
+struct PercentileValue {
+  double percentile = 0;
+  double value = 0;
+};
+
+/// The percentile curve of sorted samples as HdrHistogram plots it: points evenly spaced on a
+/// log axis of 1 / (1 - p) (twenty a decade: 0 %, 10.9 %, ... 90 %, ... 99 %), by nearest rank,
+/// down to the deepest percentile the samples resolve (1 - 1 / n, the maximum). Empty when
+/// there is no sample.
+std::vector<PercentileValue> PercentileCurve(std::span<const double> sorted);
+
 }  // namespace densik::loadtest

@@ -1,0 +1,143 @@
+#include "sim_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+
+namespace densik::sim {
+
+namespace {
+
+// The paper's Table 1 (17 modules, Pentium IV 3 GHz), for comparison.
+struct PaperRow {
+  const char* variant;
+  double convergence_pct;
+  double mean_seconds;
+  double mean_error;
+};
+constexpr PaperRow kPaperTable[] = {
+    {"A", 33.8, 0.0928, 0.182}, {"AB", 32.8, 0.0933, 0.168}, {"ABC", 32.1, 0.0936, 0.167}};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+int64_t PeakRssBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+void PrintPaperComparison(const std::vector<VariantReport>& reports) {
+  std::printf("\npaper Table 1 (Pentium IV 3 GHz): convergence %% / mean time / mean error\n");
+  for (const PaperRow& row : kPaperTable) {
+    const auto it = std::find_if(reports.begin(), reports.end(),
+                                 [&](const VariantReport& r) { return r.name == row.variant; });
+    std::printf("  %-4s paper %5.1f%% %9.1f us %6.3f", row.variant, row.convergence_pct,
+                row.mean_seconds * 1e6, row.mean_error);
+    if (it != reports.end()) {
+      std::printf("   | densik %5.1f%% %9.2f us %6.3f (x%.0f faster)",
+                  it->conv_pct[kReportTolerance], it->mean_us, it->err_all,
+                  row.mean_seconds * 1e6 / std::max(it->mean_us, 1e-9));
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+VariantReport Summarize(const std::string& name, const std::vector<Record>& records) {
+  VariantReport r;
+  r.name = name;
+  r.n = static_cast<int>(records.size());
+  if (records.empty()) return r;
+  std::vector<double> times_us;
+  times_us.reserve(records.size());
+  int converged_at_report = 0, free = 0, unreachable = 0, blocked = 0;
+  int converged[4] = {0, 0, 0, 0};
+  double err_sum = 0.0, err_conv_sum = 0.0, time_sum = 0.0;
+  for (const Record& s : records) {
+    times_us.push_back(s.us);
+    time_sum += s.us;
+    err_sum += s.error;
+    free += s.collision_free;
+    unreachable += s.verdict == Verdict::kUnreachable;
+    blocked += s.verdict == Verdict::kBlocked;
+    for (int t = 0; t < 4; ++t) converged[t] += s.collision_free && s.error <= kTolerances[t];
+    if (ConvergedAtReport(s)) {
+      ++converged_at_report;
+      err_conv_sum += s.error;
+    }
+  }
+  const double n = static_cast<double>(records.size());
+  for (int t = 0; t < 4; ++t) r.conv_pct[t] = 100.0 * converged[t] / n;
+  r.err_all = err_sum / n;
+  r.err_conv = converged_at_report ? err_conv_sum / converged_at_report : 0.0;
+  r.free_pct = 100.0 * free / n;
+  r.unreachable_pct = 100.0 * unreachable / n;
+  r.blocked_pct = 100.0 * blocked / n;
+  r.med_us = Percentile(times_us, 0.5);
+  r.p99_us = Percentile(times_us, 0.99);
+  r.mean_us = time_sum / n;
+  return r;
+}
+
+void PrintTable(const std::vector<VariantReport>& reports, double build_s, size_t density_bytes,
+                const Manipulator& manipulator) {
+  std::printf("densik-sim: %s, %d modules, density build %.3f s, %.1f MiB\n",
+              manipulator.name().c_str(), manipulator.num_modules(), build_s,
+              static_cast<double>(density_bytes) / (1024.0 * 1024.0));
+  std::printf("%-11s %6s %8s %8s %8s %8s %8s %8s %7s %9s %9s %9s %7s %7s\n", "variant", "n",
+              "conv0.1", "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%", "med_us",
+              "p99_us", "mean_us", "unrch%", "blckd%");
+  for (const VariantReport& r : reports) {
+    std::printf(
+        "%-11s %6d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.4f %8.4f %6.2f%% %9.2f %9.2f %9.2f %6.2f%% "
+        "%6.2f%%\n",
+        r.name.c_str(), r.n, r.conv_pct[0], r.conv_pct[1], r.conv_pct[2], r.conv_pct[3], r.err_all,
+        r.err_conv, r.free_pct, r.med_us, r.p99_us, r.mean_us, r.unreachable_pct, r.blocked_pct);
+  }
+  PrintPaperComparison(reports);
+}
+
+nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manipulator& manipulator,
+                          const RunFacts& facts) {
+  nlohmann::json j;
+  j["manipulator"] = manipulator.name();
+  j["modules"] = manipulator.num_modules();
+  j["maps"] = facts.maps;
+  j["build_s"] = facts.build_s;
+  j["density_bytes"] = facts.density_bytes;
+  if (facts.reach != nullptr) {
+    j["reach_build_s"] = facts.reach_build_s;
+    j["reach_bytes"] = facts.reach->memory_bytes();
+  }
+  j["peak_rss_bytes"] = PeakRssBytes();
+  for (const VariantReport& r : reports) {
+    nlohmann::json v;
+    for (int t = 0; t < 4; ++t) v["conv"][kToleranceNames[t]] = r.conv_pct[t];
+    v["err_all"] = r.err_all;
+    v["err_conv"] = r.err_conv;
+    v["free_pct"] = r.free_pct;
+    v["med_us"] = r.med_us;
+    v["p99_us"] = r.p99_us;
+    v["mean_us"] = r.mean_us;
+    v["n"] = r.n;
+    v["unreachable_pct"] = r.unreachable_pct;
+    v["blocked_pct"] = r.blocked_pct;
+    j["variants"][r.name] = v;
+  }
+  return j;
+}
+
+}  // namespace densik::sim

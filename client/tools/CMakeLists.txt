@@ -1,0 +1,13 @@
+# The client-side tool support (obstacle and target sources, the TLS flags, flag names) and the
+# two client tools scripts use: wait for SERVING; run the paper's experiment through the server.
+add_library(densik_client_tools STATIC grid_source.cc ../cli/option_names.cc)
+target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                      ${CMAKE_CURRENT_SOURCE_DIR}/../cli)
+target_link_libraries(densik_client_tools PUBLIC densik::core densik::proto)
+
+add_executable(densik-health-probe health_probe.cc)
+target_link_libraries(densik-health-probe PRIVATE densik::client densik_client_tools
+                                                  CLI11::CLI11)
+add_executable(densik-bench-client bench_client.cc)
+target_link_libraries(densik-bench-client PRIVATE
+  densik::core densik::client densik_client_tools CLI11::CLI11 nlohmann_json::nlohmann_json)
