@@ -18,7 +18,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       g++ cmake ninja-build pkg-config \
       libeigen3-dev libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc \
-      libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev libcivetweb-dev \
+      libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /src
@@ -56,10 +56,11 @@ RUN set -e; \
 # ---- runtime ---------------------------------------------------------------------------------
 FROM ${DEBIAN_IMAGE} AS runtime
 # The shared libraries of the three binaries (ldd), nothing else: libgrpc++1.51 brings libgrpc29,
-# abseil, c-ares and re2.
+# abseil, c-ares and re2; libprometheus-cpp-pull1.0 brings civetweb and zlib.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libcivetweb1 libssl3 \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libprometheus-cpp-core1.0 \
+      libprometheus-cpp-pull1.0 libssl3 \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin \
  && groupadd --system --gid 10001 densik \

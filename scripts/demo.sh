@@ -46,9 +46,9 @@ SERVER_PID=$!
 # Never leave the server behind: on any exit, stop it by its PID if it still runs.
 trap 'kill -TERM "$SERVER_PID" 2>/dev/null || true' EXIT
 
-"$BUILD_DIR/server/densik-health-probe" --server "$ADDR" --timeout 30
+"$BUILD_DIR/client/tools/densik-health-probe" --server "$ADDR" --timeout 30
 grep -m1 'SERVING on port' "$OUT/server.log" | sed 's/^.*\] //' || true  # the log line may trail health by a moment
-"$BUILD_DIR/server/densik-bench-client" --server "$ADDR" \
+"$BUILD_DIR/client/tools/densik-bench-client" --server "$ADDR" \
   --maps "${MAPS[@]}" --targets "$TARGETS" --variants NONE,A,AB,ABC \
   --verify --json "$OUT/server.json"
 

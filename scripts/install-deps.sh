@@ -8,7 +8,7 @@ PACKAGES=(
   libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes of clang (scripts/fuzz.sh)
   libeigen3-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
-  libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev libcivetweb-dev
+  libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-grpcio
 )

@@ -12,8 +12,8 @@
 # least 3) is less than 1% above the RSS after warm-up (mean of the W samples from WARMUP on),
 # no call failed, and the server exits 0 on SIGTERM. Exits non-zero otherwise.
 #
-# Binaries: DENSIK_SERVER and DENSIK_LOADTEST, else BUILD_DIR (default build/dev)/server/... and
-# .../client/densik-loadtest. Output in SOAK_DIR (default BUILD_DIR/soak): server.log, rss.csv
+# Binaries: DENSIK_SERVER, DENSIK_LOADTEST and DENSIK_HEALTH_PROBE, else BUILD_DIR (default
+# build/dev)/server/..., .../client/densik-loadtest and .../client/tools/densik-health-probe. Output in SOAK_DIR (default BUILD_DIR/soak): server.log, rss.csv
 # (second,kB), loadtest-*.json, soak.json. Every run is bounded: each load test by --duration
 # and --time-limit, the script by SECONDS + 60 s.
 set -euo pipefail
@@ -22,11 +22,12 @@ DURATION=${1:-300}
 BUILD_DIR=${BUILD_DIR:-$ROOT/build/dev}
 SERVER=${DENSIK_SERVER:-$BUILD_DIR/server/densik-server}
 LOADTEST=${DENSIK_LOADTEST:-$BUILD_DIR/client/densik-loadtest}
+HEALTH_PROBE=${DENSIK_HEALTH_PROBE:-$BUILD_DIR/client/tools/densik-health-probe}
 SOAK_DIR=${SOAK_DIR:-$BUILD_DIR/soak}
 WARMUP=${WARMUP:-$(( DURATION / 5 > 5 ? DURATION / 5 : 5 ))}
 MAP=$ROOT/tests/data/bench/map_1000.yaml
-for bin in "$SERVER" "$LOADTEST"; do
-  [ -x "$bin" ] || { echo "soak.sh: $bin not found (build first, or set DENSIK_SERVER/DENSIK_LOADTEST)" >&2; exit 2; }
+for bin in "$SERVER" "$LOADTEST" "$HEALTH_PROBE"; do
+  [ -x "$bin" ] || { echo "soak.sh: $bin not found (build first, or set DENSIK_SERVER/DENSIK_LOADTEST/DENSIK_HEALTH_PROBE)" >&2; exit 2; }
 done
 if [ "$DURATION" -lt $(( WARMUP + 6 )) ]; then
   echo "soak.sh: $DURATION s is too short for a warm-up of $WARMUP s" >&2
@@ -56,7 +57,7 @@ for _ in $(seq 1 600); do
 done
 [ -n "$PORT" ] || { echo "soak.sh: densik-server is not listening" >&2; exit 1; }
 ADDR=127.0.0.1:$PORT
-"$(dirname "$SERVER")/densik-health-probe" --server "$ADDR" --timeout 60 > /dev/null
+"$HEALTH_PROBE" --server "$ADDR" --timeout 60 > /dev/null
 
 common=(--server "$ADDR" --duration "$DURATION" --time-limit "$(( DURATION + 30 ))" --timeout 30
         --quiet --map "$MAP")
