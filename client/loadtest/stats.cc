@@ -55,12 +55,11 @@ std::vector<PercentileValue> PercentileCurve(std::span<const double> sorted) {
   constexpr int kPerDecade = 20;
   for (int k = 0;; ++k) {
     const double tail = std::pow(10.0, -static_cast<double>(k) / kPerDecade);  // 1 - p
-    if (tail * n < 1.0) break;
+    if (tail * n <= 1.0 + 1e-9) break;  // the samples resolve no deeper than 1 - 1/n
     const double p = 100.0 * (1.0 - tail);
     curve.push_back({p, Percentile(sorted, p)});
   }
-  const double deepest = 100.0 * (1.0 - 1.0 / n);
-  if (curve.back().percentile < deepest) curve.push_back({deepest, sorted.back()});
+  curve.push_back({100.0 * (1.0 - 1.0 / n), sorted.back()});
   return curve;
 }
 

@@ -41,8 +41,8 @@ struct PercentileValue {
 
 /// The percentile curve of sorted samples as HdrHistogram plots it: points evenly spaced on a
 /// log axis of 1 / (1 - p) (twenty a decade: 0 %, 10.9 %, ... 90 %, ... 99 %), by nearest rank,
-/// down to the deepest percentile the samples resolve (1 - 1 / n, the maximum). Empty when
-/// there is no sample.
+/// then the maximum at the deepest percentile the samples resolve (1 - 1 / n). Empty when there
+/// is no sample.
 std::vector<PercentileValue> PercentileCurve(std::span<const double> sorted);
 
 }  // namespace densik::loadtest

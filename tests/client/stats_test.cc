@@ -96,5 +96,27 @@ TEST(Histogram, DegenerateSamples) {
   EXPECT_EQ(h[0].count, 3u);
 }
 
+// The percentile curve runs from the minimum at 0 % to the maximum at 1 - 1/n, twenty points a
+// decade of 1/(1-p), each the nearest-rank percentile of the samples.
+TEST(PercentileCurve, LogSpacedNearestRankPointsToTheMaximum) {
+  std::vector<double> v;
+  for (int k = 1; k <= 1000; ++k) v.push_back(k);
+  const std::vector<PercentileValue> curve = PercentileCurve(v);
+  ASSERT_EQ(curve.size(), 61u);  // decades 0..3, twenty points each, and 1 - 1/1000 itself
+  EXPECT_EQ(curve.front().percentile, 0.0);
+  EXPECT_EQ(curve.front().value, 1.0);
+  EXPECT_NEAR(curve[20].percentile, 90.0, 1e-9);
+  EXPECT_EQ(curve[20].value, Percentile(v, 90.0));
+  EXPECT_NEAR(curve[40].percentile, 99.0, 1e-9);
+  EXPECT_EQ(curve[40].value, Percentile(v, 99.0));
+  EXPECT_NEAR(curve.back().percentile, 99.9, 1e-9);
+  EXPECT_EQ(curve.back().value, 1000.0);
+  for (size_t k = 1; k < curve.size(); ++k) {
+    EXPECT_GT(curve[k].percentile, curve[k - 1].percentile);
+    EXPECT_GE(curve[k].value, curve[k - 1].value);
+  }
+  EXPECT_TRUE(PercentileCurve(std::vector<double>{}).empty());
+}
+
 }  // namespace
 }  // namespace densik::loadtest

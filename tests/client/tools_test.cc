@@ -140,6 +140,28 @@ json LoadTest(const std::string& address, const std::string& args) {
   return out;
 }
 
+// The latency figure: a percentile axis on a log scale of 1/(1-p) (its labels at 90 %, 99 %,
+// 99.9 %), a curve per method, and the marked percentiles equal to the report's (to the
+// 0.1 us the tooltip is written with).
+void ExpectLatencyFigure(const std::string& figure, const json& report) {
+  EXPECT_NE(figure.find("<svg"), std::string::npos);
+  for (const char* label : {">0%<", ">90%<", ">99%<", ">99.9%<"}) {
+    EXPECT_NE(figure.find(label), std::string::npos) << label;
+  }
+  size_t curves = 0;
+  for (size_t at = figure.find("class=\"curve\""); at != std::string::npos;
+       at = figure.find("class=\"curve\"", at + 1)) {
+    ++curves;
+  }
+  EXPECT_EQ(curves, 2u);  // the method and Ping
+  for (const auto& [mark, key] : {std::pair{"p50 ", "p50"}, {"p90 ", "p90"}, {"p99 ", "p99"}}) {
+    const size_t at = figure.find(std::string("<title>") + mark);
+    ASSERT_NE(at, std::string::npos) << mark;
+    const double plotted = std::stod(figure.substr(at + 7 + std::string(mark).size()));
+    EXPECT_NEAR(plotted, report["latency_us"][key].get<double>(), 0.051) << mark;
+  }
+}
+
 TEST_F(ToolsTest, LoadtestSolveByIdWithPingComparison) {
   const std::string svg = TempPath("hist.svg");
   const json out = LoadTest(server_.address(),
@@ -163,7 +185,7 @@ TEST_F(ToolsTest, LoadtestSolveByIdWithPingComparison) {
   EXPECT_EQ(out["ping"]["count"], 300);
   EXPECT_EQ(out["ping"]["errors"], 0);
   EXPECT_GT(out["ratio"]["p50"].get<double>(), 0);
-  EXPECT_NE(Slurp(svg).find("<svg"), std::string::npos);
+  ExpectLatencyFigure(Slurp(svg), out);
   std::filesystem::remove(svg);
   EXPECT_EQ(server_.maps(), 1u);
 }
