@@ -69,6 +69,6 @@ if [ "$status" -ne 0 ]; then
 fi
 echo
 echo "demo: figures in $OUT/table1.json (in-process) and $OUT/server.json (over gRPC),"
-echo "      load test in $OUT/loadtest.json, latency histograms in $OUT/loadtest.svg,"
+echo "      load test in $OUT/loadtest.json, latency by percentile in $OUT/loadtest.svg,"
 echo "      configurations drawn in $OUT/fig6.svg, search modes in $OUT/search_tradeoff.svg,"
 echo "      server log in $OUT/server.log"
