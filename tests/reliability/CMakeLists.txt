@@ -39,4 +39,4 @@ add_test(NAME reliability.soak
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(reliability.soak PROPERTIES
   TIMEOUT 120 RESOURCE_LOCK densik_client_server PROCESSORS 2 LABELS "soak;reliability;server"
-  ENVIRONMENT "WARMUP=15;DENSIK_SERVER=$<TARGET_FILE:densik-server>;DENSIK_LOADTEST=$<TARGET_FILE:densik-loadtest>;SOAK_DIR=${CMAKE_CURRENT_BINARY_DIR}/soak")
+  ENVIRONMENT "WARMUP=15;DENSIK_SERVER=$<TARGET_FILE:densik-server>;DENSIK_LOADTEST=$<TARGET_FILE:densik-loadtest>;DENSIK_HEALTH_PROBE=$<TARGET_FILE:densik-health-probe>;SOAK_DIR=${CMAKE_CURRENT_BINARY_DIR}/soak")
