@@ -11,6 +11,9 @@ add_library(densik_core
   src/solver.cc
   src/reach.cc
   src/search.cc
+  src/module_kinds.cc
+  src/arm_model.cc
+  src/density_memory.cc
 )
 add_library(densik::core ALIAS densik_core)
 target_include_directories(densik_core PUBLIC

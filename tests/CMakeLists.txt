@@ -13,6 +13,9 @@ add_executable(densik_core_tests
   unit/sectors_test.cc
   unit/solver_test.cc
   unit/search_test.cc
+  unit/module_kinds_test.cc
+  unit/arm_model_test.cc
+  unit/density_memory_test.cc
 )
 target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE
