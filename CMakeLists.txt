@@ -44,6 +44,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(viz)
 
 if(DENSIK_BUILD_BENCHMARKS)

@@ -22,6 +22,8 @@ target_compile_definitions(densik_core_tests PRIVATE
   DENSIK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
 
+add_subdirectory(io)
+
 # densik_client, densik-cli and densik-loadtest against in-process servers.
 if(DENSIK_BUILD_SERVER)
   add_subdirectory(client)
