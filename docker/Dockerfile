@@ -17,6 +17,7 @@ FROM ${DEBIAN_IMAGE} AS builder
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       g++ cmake ninja-build pkg-config \
+      libyaml-cpp-dev \
       libeigen3-dev libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc \
       libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev \
  && rm -rf /var/lib/apt/lists/*

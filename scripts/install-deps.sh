@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git clang clang-format
   libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes of clang (scripts/fuzz.sh)
   libeigen3-dev
+  libyaml-cpp-dev  # manipulator description files (io/)
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
