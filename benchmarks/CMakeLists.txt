@@ -26,3 +26,7 @@ if(DENSIK_BUILD_SERVER)
   target_compile_definitions(densik-wirebench PRIVATE
     DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
 endif()
+
+# Density build time and memory of a manipulator description file.
+add_executable(densik-densitybuild density_build.cc)
+target_link_libraries(densik-densitybuild PRIVATE densik::io densik::core CLI11::CLI11)

@@ -48,6 +48,19 @@ TEST(DensityMemoryEstimate, BoundsAMixedArmsDensities) {
                        {0.05, 72});
 }
 
+// A longer chain of differing modules, where a bound that inflated at every turn would run
+// away: revolute joints alternating with prismatic stages (the mixed example, twice).
+TEST(DensityMemoryEstimate, BoundsALongMixedArmsDensities) {
+  const Module joint = MakeRevoluteModule(5, 18 * kDegree, 0.25);
+  const Module slide = MakePrismaticModule(0.0, {0.1, 0.175, 0.25});
+  std::vector<Module> modules;
+  for (int i = 0; i < 8; ++i) {
+    modules.push_back(joint);
+    modules.push_back(slide);
+  }
+  ExpectBoundsTheBuild(Manipulator("mixed-16", modules), {0.025, 60});
+}
+
 TEST(DensityMemoryEstimate, IsZeroForOneModuleAndSaturatesForAnAbsurdGrid) {
   EXPECT_EQ(EstimateDensityMemoryBytes(MakePaperManipulator(1), {}), 0u);
   EXPECT_EQ(EstimateDensityMemoryBytes(MakePaperManipulator(17), {1e-300, 60}),

@@ -10,9 +10,9 @@
 namespace densik {
 
 /// An upper bound of SectionDensities::Build(manipulator, spec).memory_bytes(), computed in
-/// microseconds: the build's moves of mass are followed per orientation bin as boxes of the
-/// cells that may hold mass (a module added at the base moves a box to the box around its
-/// turned corners), and each function is bounded by the box over its occupied bins times
+/// milliseconds without building: the build's moves of mass are followed per orientation bin
+/// as a convex bound of the cells that may hold mass (its support function, which turning
+/// does not inflate), and each function is bounded by the box over its occupied bins times
 /// their number, at two bytes a cell and bin. Mirror folding is ignored, so the bound is about
 /// twice the actual size for mirror-symmetric arms (the paper's) and close to it otherwise.
 /// Saturates at SIZE_MAX for grids beyond any memory.
