@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include <yaml-cpp/yaml.h>
@@ -37,6 +38,7 @@ struct Description {
   std::optional<double> cell_size;
   std::optional<int> orientation_bins;
   std::optional<double> tolerance;
+  YAML::Mark modules_mark;
   YAML::Mark density_mark;
 };
 
@@ -110,10 +112,12 @@ void AddModuleNames(const Context& context, const internal::ModuleEntry& entry,
 void ReadModules(const Context& context, const Fields& top, const Units& units,
                  const ManipulatorFileLimits& limits, Description& d) {
   const YAML::Node node = top.Get("modules");
+  d.modules_mark = node.Mark();
   const std::vector<YAML::Node> items =
       internal::ReadSequence(context, node, "modules", limits.max_modules);
   if (items.empty()) Fail(context, node.Mark(), "modules", "no modules");
   std::map<std::string, std::string> seen;
+  size_t total_points = 0;
   for (size_t i = 0; i < items.size(); ++i) {
     const std::string path = internal::ItemPath("modules", i);
     internal::ModuleEntry entry = internal::ReadModuleEntry(context, items[i], path, units, limits);
@@ -121,6 +125,13 @@ void ReadModules(const Context& context, const Fields& top, const Units& units,
         static_cast<size_t>(limits.max_modules)) {
       Fail(context, items[i].Mark(), path,
            "more than " + std::to_string(limits.max_modules) + " modules in all");
+    }
+    size_t points = 0;
+    for (const ModuleState& state : entry.module.states) points += state.body.size();
+    total_points += points * static_cast<size_t>(entry.repeat);
+    if (total_points > limits.max_total_body_points) {
+      Fail(context, items[i].Mark(), path,
+           "more than " + std::to_string(limits.max_total_body_points) + " body points in all");
     }
     AddModuleNames(context, entry, seen, d);
     d.modules.insert(d.modules.end(), static_cast<size_t>(entry.repeat), entry.module);
@@ -172,8 +183,14 @@ std::string Mebibytes(size_t bytes) {
 
 ManipulatorFile Assemble(const Context& context, Description d,
                          const ManipulatorFileLimits& limits) {
-  ManipulatorFile file{MakeArmModel(Manipulator(d.name, std::move(d.modules), d.base), "m"),
-                       d.name_location, std::move(d.module_names)};
+  std::optional<ArmModel> arm;
+  try {
+    arm = MakeArmModel(Manipulator(d.name, std::move(d.modules), d.base), "m");
+  } catch (const std::invalid_argument& e) {
+    // Finite values whose reach overflows (coordinates near 1e308) leave no length scale.
+    Fail(context, d.modules_mark, "modules", e.what());
+  }
+  ManipulatorFile file{std::move(*arm), d.name_location, std::move(d.module_names)};
   ArmSettings& settings = file.arm.settings;
   if (d.cell_size) settings.density.cell_size = *d.cell_size;
   if (d.orientation_bins) settings.density.orientation_bins = *d.orientation_bins;

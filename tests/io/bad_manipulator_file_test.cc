@@ -206,6 +206,11 @@ modules:
   - {kind: prismatic, axis: [0, 0], extensions: [1]}
 )",
      "3:29", "modules[0].axis", "must not be zero"},
+    {"reach beyond the doubles", R"(name: a
+modules:
+  - {kind: fixed, transform: [1e308, 1e308, 0]}
+)",
+     "3:3", "modules", "length scale"},
     {"orientation bins not an integer", R"(name: a
 modules: [{kind: fixed, transform: [1, 0, 0]}]
 density: {orientation_bins: 60.5}
@@ -273,6 +278,22 @@ TEST(BadManipulatorFile, AnErrorInAFileOnDiskNamesItsPath) {
     FAIL() << "accepted";
   } catch (const FileError& e) {
     EXPECT_EQ(Describe(e).rfind(path.string() + ":3:33: modules[0].angle: unknown key", 0), 0u)
+        << e.what();
+  }
+}
+
+// Aliases let a short file repeat a long body everywhere; the points are counted in all.
+TEST(BadManipulatorFile, ABodyRepeatedByAliasesPastTheLimitIsRefused) {
+  std::string text = "name: a\nmodules:\n  - kind: custom\n    repeat: 300\n    states:\n";
+  text += "      - {x: 1, body: &b [";
+  for (int i = 0; i < 4000; ++i) text += "[0, 0], ";
+  text += "[1, 0]]}\n";
+  for (int i = 0; i < 3; ++i) text += "      - {x: 1, body: *b}\n";
+  try {
+    ParseManipulatorFile(text, "alias.yaml");
+    FAIL() << "accepted";
+  } catch (const FileError& e) {
+    EXPECT_EQ(Describe(e).rfind("alias.yaml:3:5: modules[0]: more than 1048576 body points", 0), 0u)
         << e.what();
   }
 }

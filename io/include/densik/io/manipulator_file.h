@@ -22,6 +22,9 @@ struct ManipulatorFileLimits {
   int max_modules = 1024;      ///< After `repeat`.
   int max_states = 1024;       ///< Per module.
   int max_body_points = 4096;  ///< Per body.
+  /// Body points of all modules together, after `repeat`: YAML aliases let a small file
+  /// repeat one large body in every state.
+  size_t max_total_body_points = size_t{1} << 20;
 };
 
 /// A manipulator read from a file.
