@@ -38,6 +38,24 @@ struct EntryReader {
   }
 };
 
+Module ReadListedRevolute(const EntryReader& r, double length) {
+  std::vector<double> angles;
+  const std::vector<YAML::Node> items = r.States("angles");
+  for (size_t s = 0; s < items.size(); ++s) {
+    angles.push_back(ReadAngle(r.context, items[s], ItemPath(r.fields.Path("angles"), s), r.units));
+  }
+  return MakeRevoluteModuleFromAngles(angles, length);
+}
+
+Module ReadSpacedRevolute(const EntryReader& r, double length) {
+  const YAML::Node count_node = r.fields.Get("count");
+  const int count =
+      ReadInteger(r.context, count_node, r.fields.Path("count"), 0, r.limits.max_states);
+  if (count == 0) Fail(r.context, count_node.Mark(), r.fields.Path("count"), "no states");
+  const double step = ReadAngle(r.context, r.fields.Get("step"), r.fields.Path("step"), r.units);
+  return MakeRevoluteModule(count, step, length);
+}
+
 Module ReadRevolute(const EntryReader& r) {
   const double length = ReadLength(r.context, r.fields.Get("length"), r.fields.Path("length"),
                                    r.units, /*positive=*/true);
@@ -45,21 +63,7 @@ Module ReadRevolute(const EntryReader& r) {
   if (listed == (r.fields.Has("count") || r.fields.Has("step"))) {
     Fail(r.context, r.fields.mark(), r.fields.path(), "give either angles or count and step");
   }
-  std::vector<double> angles;
-  if (listed) {
-    const std::vector<YAML::Node> items = r.States("angles");
-    for (size_t s = 0; s < items.size(); ++s) {
-      angles.push_back(
-          ReadAngle(r.context, items[s], ItemPath(r.fields.Path("angles"), s), r.units));
-    }
-    return MakeRevoluteModuleFromAngles(angles, length);
-  }
-  const YAML::Node count_node = r.fields.Get("count");
-  const int count =
-      ReadInteger(r.context, count_node, r.fields.Path("count"), 0, r.limits.max_states);
-  if (count == 0) Fail(r.context, count_node.Mark(), r.fields.Path("count"), "no states");
-  const double step = ReadAngle(r.context, r.fields.Get("step"), r.fields.Path("step"), r.units);
-  return MakeRevoluteModule(count, step, length);
+  return listed ? ReadListedRevolute(r, length) : ReadSpacedRevolute(r, length);
 }
 
 Module ReadPrismatic(const EntryReader& r) {
