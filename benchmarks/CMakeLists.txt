@@ -16,7 +16,7 @@ target_link_libraries(densik-coldsolve PRIVATE densik::core CLI11::CLI11)
 target_compile_definitions(densik-coldsolve PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
 
-# A Solve answer's encoding and decoding (server/convert.h and the client library), without
+# A Solve answer's encoding and decoding (densik_wire), without
 # the transport.
 if(DENSIK_BUILD_SERVER)
   add_executable(densik-wirebench wire_bench.cc)

@@ -11,13 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "convert.h"
 #include "densik/client.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 
 namespace {
 
@@ -56,7 +57,7 @@ void BM_SolveAnswerRoundTrip(benchmark::State& state) {
     {
       google::protobuf::Arena arena;
       auto* response = google::protobuf::Arena::CreateMessage<densik::v1::SolveResponse>(&arena);
-      densik::server::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response);
+      densik::wire::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response);
       wire.clear();
       response->SerializeToString(&wire);
     }
@@ -79,7 +80,7 @@ void BM_BatchAnswerRoundTrip(benchmark::State& state) {
       auto* response =
           google::protobuf::Arena::CreateMessage<densik::v1::SolveBatchResponse>(&arena);
       for (const densik::Solution& s : a.solutions) {
-        densik::server::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response->add_results());
+        densik::wire::FromSolution(s, densik::v1::OUTCOME_CONVERGED, response->add_results());
       }
       wire.clear();
       response->SerializeToString(&wire);
@@ -112,15 +113,15 @@ void BM_SolveRequestToQuery(benchmark::State& state) {
   for (const densik::Pose2& t : a.targets) {
     wires.push_back(densik::MakeSolveRequest(t, map, Fast()).SerializeAsString());
   }
-  const densik::server::RequestLimits limits;
+  const densik::wire::RequestLimits limits;
   size_t i = 0;
   for (auto _ : state) {
     google::protobuf::Arena arena;
     auto* request = google::protobuf::Arena::CreateMessage<densik::v1::SolveRequest>(&arena);
     if (!request->ParseFromString(wires[i])) state.SkipWithError("parse failed");
     i = (i + 1) % wires.size();
-    densik::server::SolveQuery query;
-    if (!densik::server::ToSolveQuery(*request, limits, &query).ok()) {
+    densik::wire::SolveQuery query;
+    if (!densik::wire::ToSolveQuery(*request, limits, &query).ok()) {
       state.SkipWithError("rejected");
     }
     benchmark::DoNotOptimize(query);
@@ -133,13 +134,13 @@ void BM_BatchRequestToQuery(benchmark::State& state) {
   const Answers& a = Shared();
   const std::string wire =
       densik::MakeSolveBatchRequest(a.targets, ById(), Fast()).SerializeAsString();
-  const densik::server::RequestLimits limits;
+  const densik::wire::RequestLimits limits;
   for (auto _ : state) {
     google::protobuf::Arena arena;
     auto* request = google::protobuf::Arena::CreateMessage<densik::v1::SolveBatchRequest>(&arena);
     if (!request->ParseFromString(wire)) state.SkipWithError("parse failed");
-    densik::server::BatchQuery query;
-    if (!densik::server::ToBatchQuery(*request, limits, &query).ok()) {
+    densik::wire::BatchQuery query;
+    if (!densik::wire::ToBatchQuery(*request, limits, &query).ok()) {
       state.SkipWithError("rejected");
     }
     benchmark::DoNotOptimize(query);

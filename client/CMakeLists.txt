@@ -6,8 +6,13 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
 add_library(densik_client
+  src/call_retry.cc
+  src/channel.cc
   src/client.cc
-  src/map_digest.cc
+  src/client_async.cc
+  src/map_recovery.cc
+  src/results.cc
+  src/solve_session.cc
   src/tls.cc
 )
 add_library(densik::client ALIAS densik_client)
@@ -15,18 +20,18 @@ target_include_directories(densik_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(densik_client
-  PUBLIC densik::core densik::proto gRPC::grpc++
-  PRIVATE OpenSSL::Crypto)
+  PUBLIC densik::core densik::proto densik::wire gRPC::grpc++
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(densik_client PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME client)
 
 # Latency statistics of the load tester (percentiles, histogram): no gRPC, unit-tested alone.
 add_library(densik_loadstats STATIC loadtest/stats.cc)
 target_include_directories(densik_loadstats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/loadtest)
 
-# Obstacle sources, figures and flag names shared by the CLI and the load tester.
-add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc cli/option_names.cc)
+# Obstacle sources and figures shared by the CLI and the load tester.
+add_library(densik_client_tools STATIC cli/svg.cc cli/grid_source.cc)
 target_include_directories(densik_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(densik_client_tools PUBLIC densik::core densik::proto)
+target_link_libraries(densik_client_tools PUBLIC densik::core densik::proto densik::wire)
 
 add_executable(densik-cli cli/main.cc)
 target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools CLI11::CLI11

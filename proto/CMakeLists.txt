@@ -6,6 +6,8 @@ find_package(gRPC CONFIG REQUIRED)
 set(DENSIK_PROTOS
   densik/v1/inverse_kinematics.proto
   grpc/health/v1/health.proto
+  google/rpc/status.proto
+  google/rpc/error_details.proto
 )
 set(DENSIK_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${DENSIK_PROTO_OUT})
@@ -30,15 +32,10 @@ foreach(proto IN LISTS DENSIK_PROTOS)
   list(APPEND DENSIK_PROTO_SOURCES ${outputs})
 endforeach()
 
-# densik/v1/wire_enums.h(.cc): the core enums to and from their wire values, and
-# densik/v1/wire_geometry.h(.cc): core poses and grids as messages, shared by the server, the
-# client library and the tools (hence densik::core, for the core types' headers);
-# densik/v1/arena_options.h: the protobuf arena settings of server and client.
-add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES} densik/v1/wire_enums.cc
-                        densik/v1/wire_geometry.cc)
+# Generated code only: the conversions to and from core types are densik_wire's (wire/).
+add_library(densik_proto STATIC ${DENSIK_PROTO_SOURCES})
 add_library(densik::proto ALIAS densik_proto)
 # SYSTEM: the generated headers are not ours to keep warning-free under -Wpedantic.
 target_include_directories(densik_proto SYSTEM PUBLIC ${DENSIK_PROTO_OUT})
-target_include_directories(densik_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(densik_proto PUBLIC densik::core protobuf::libprotobuf gRPC::grpc++)
+target_link_libraries(densik_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 set_target_properties(densik_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)

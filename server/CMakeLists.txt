@@ -14,7 +14,6 @@ find_package(fmt CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_library(densik_service
-  convert.cc
   density_cache.cc
   engine.cc
   health.cc
@@ -22,7 +21,6 @@ add_library(densik_service
   metrics.cc
   server.cc
   service.cc
-  sha256.cc
   thread_pool.cc
   tls.cc
 )
@@ -30,7 +28,7 @@ add_library(densik::service ALIAS densik_service)
 target_include_directories(densik_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(densik_service PUBLIC DENSIK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(densik_service
-  PUBLIC densik::core densik::proto gRPC::grpc++ fmt::fmt
+  PUBLIC densik::core densik::proto densik::wire gRPC::grpc++ fmt::fmt
   PRIVATE gRPC::grpc++_reflection OpenSSL::Crypto densik_civetweb spdlog::spdlog
           Threads::Threads)
 

@@ -23,6 +23,9 @@
 
 namespace densik::server {
 
+using wire::Sha256;
+using wire::Sha256Of;
+
 namespace {
 
 static_assert(std::endian::native == std::endian::little,

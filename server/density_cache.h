@@ -11,9 +11,11 @@
 
 #include "densik/density.h"
 #include "densik/manipulator.h"
-#include "sha256.h"
+#include "densik/wire/digest.h"
 
 namespace densik::server {
+
+using wire::Digest;
 
 /// Why a cache file was or was not used.
 enum class CacheStatus {

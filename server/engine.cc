@@ -6,6 +6,13 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "densik/wire/digest.h"
+#include "densik/wire/enums.h"
+#include "densik/wire/error_reason.h"
+#include "densik/wire/manipulator.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
+
 namespace densik::server {
 
 void Catalog::Add(std::unique_ptr<LoadedManipulator> manipulator) {
@@ -34,19 +41,6 @@ void LoadedManipulator::AttachReachTable(ReachTable table) {
   table_searcher_.store(table_searcher_owned_.get(), std::memory_order_release);
 }
 
-v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
-                            const Manipulator& manipulator, double tolerance) {
-  const Solution& solution = result.solution;
-  const double distance =
-      std::hypot(target.x() - manipulator.base().x(), target.y() - manipulator.base().y());
-  if (distance > manipulator.Reach() + tolerance || result.verdict == Verdict::kUnreachable) {
-    return v1::OUTCOME_UNREACHABLE;
-  }
-  if (solution.converged) return v1::OUTCOME_CONVERGED;
-  if (!solution.collision_free) return v1::OUTCOME_COLLISION;
-  return v1::OUTCOME_NOT_CONVERGED;
-}
-
 Engine::Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
                MetricsRegistry& metrics)
     : limits_(limits),
@@ -55,7 +49,7 @@ Engine::Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
       solves_(metrics.AddCounter("densik_solves_total", "Solves by outcome", {"outcome"})) {
   for (v1::Outcome o : {v1::OUTCOME_CONVERGED, v1::OUTCOME_NOT_CONVERGED, v1::OUTCOME_COLLISION,
                         v1::OUTCOME_UNREACHABLE}) {
-    std::string name = v1::Outcome_Name(o).substr(std::string_view("OUTCOME_").size());
+    std::string name = wire::OutcomeName(o);
     std::transform(name.begin(), name.end(), name.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     outcome_counters_[o] = &solves_.With({name});
@@ -70,20 +64,27 @@ void Engine::Publish(std::unique_ptr<const Catalog> catalog) {
   catalog_.store(owned_catalog_.get(), std::memory_order_release);
 }
 
+namespace {
+
+grpc::Status NotServing() {
+  return wire::MakeError(grpc::StatusCode::UNAVAILABLE, wire::ErrorReason::kNotServing,
+                         "densities are not resident yet; retry when health is SERVING");
+}
+
+}  // namespace
+
 grpc::Status Engine::Lookup(const std::string& name, const LoadedManipulator** out) const {
   const Catalog* c = catalog();
-  if (c == nullptr) {
-    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                        "densities are not resident yet; retry when health is SERVING");
-  }
+  if (c == nullptr) return NotServing();
   *out = c->Find(name);
   if (*out == nullptr) {
     std::string names;
     for (const auto& m : c->manipulators())
       names += (names.empty() ? "" : ", ") + m->manipulator.name();
-    return grpc::Status(
-        grpc::StatusCode::NOT_FOUND,
-        fmt::format("manipulator: no manipulator named '{}' (this server holds: {})", name, names));
+    return wire::MakeError(
+        grpc::StatusCode::NOT_FOUND, wire::ErrorReason::kManipulatorNotFound,
+        fmt::format("manipulator: no manipulator named '{}' (this server holds: {})", name, names),
+        {{"manipulator", name}});
   }
   return grpc::Status::OK;
 }
@@ -101,10 +102,13 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
     case ObstacleSpec::Kind::kMapId:
       *out = maps_.Field(spec.map_id, manipulator.manipulator, outside_occupied);
       if (*out == nullptr) {
-        return grpc::Status(grpc::StatusCode::NOT_FOUND,
-                            fmt::format("map_id: this server holds no map {} (never uploaded or "
-                                        "evicted); upload the grid with PutObstacleMap and retry",
-                                        ToHex(spec.map_id)));
+        const std::string id = wire::ToHex(spec.map_id);
+        return wire::MakeError(grpc::StatusCode::NOT_FOUND, wire::ErrorReason::kMapNotFound,
+                               fmt::format("map_id: this server holds no map {} (never uploaded "
+                                           "or evicted); upload the grid with PutObstacleMap and "
+                                           "retry",
+                                           id),
+                               {{"map_id", id}});
       }
       return grpc::Status::OK;
   }
@@ -116,17 +120,15 @@ void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                       v1::SolveResponse* response) {
   const SearchResult result = manipulator.searcher().Search(target, obstacles, options);
   const v1::Outcome outcome =
-      ClassifyOutcome(result, target, manipulator.manipulator, options.solve.tolerance);
+      wire::ClassifyOutcome(result, target, manipulator.manipulator, options.solve.tolerance);
   outcome_counters_[outcome]->Increment();
-  FromSolution(result.solution, outcome, response);
-  response->set_verdict(ToProtoVerdict(result.verdict));
-  response->set_search_nodes(result.nodes);
+  wire::FromSearchResult(result, outcome, response);
 }
 
 grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response,
                            std::chrono::system_clock::time_point deadline) {
   SolveQuery query;
-  if (grpc::Status s = ToSolveQuery(request, limits_, &query); !s.ok()) return s;
+  if (grpc::Status s = wire::ToSolveQuery(request, limits_, &query); !s.ok()) return s;
   // The search may not outlive the call: its budget ends at the deadline at the latest.
   if (deadline != std::chrono::system_clock::time_point::max()) {
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -152,7 +154,7 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
 }
 
 grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job) {
-  if (grpc::Status s = ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
+  if (grpc::Status s = wire::ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
   if (grpc::Status s = Lookup(job->query.manipulator, &job->manipulator); !s.ok()) return s;
   try {
     return ResolveObstacles(job->query.obstacles, *job->manipulator, job->query.outside_occupied,
@@ -228,8 +230,9 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
                 grpc::Status(grpc::StatusCode::INTERNAL, "solve failed: " + state->failure));
             break;
           case kDeadline:
-            state->done(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                                     "batch stopped: the call's deadline passed"));
+            state->done(wire::MakeError(grpc::StatusCode::DEADLINE_EXCEEDED,
+                                        wire::ErrorReason::kDeadlineExceeded,
+                                        "batch stopped: the call's deadline passed"));
             break;
           case kCancelled:
             state->done(grpc::Status(grpc::StatusCode::CANCELLED, "batch cancelled"));
@@ -244,21 +247,16 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
 
 grpc::Status Engine::PutObstacleMap(const v1::PutObstacleMapRequest& request,
                                     v1::PutObstacleMapResponse* response) {
-  if (!request.has_grid()) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "grid: required");
-  }
   OccupancyGrid grid;
-  if (grpc::Status s = ToGrid(request.grid(), "grid", limits_, false, &grid); !s.ok()) return s;
+  if (grpc::Status s = wire::ToUploadedGrid(request, limits_, &grid); !s.ok()) return s;
   const MapRegistry::PutResult put = maps_.Put(grid);
   if (!put.stored) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        fmt::format("grid: {} bytes exceed the map cache of {} bytes "
-                                    "(--map-cache-bytes); send it inline instead",
-                                    put.bytes, maps_.stats().capacity_bytes));
+    return wire::MakeError(grpc::StatusCode::RESOURCE_EXHAUSTED, wire::ErrorReason::kMapCacheFull,
+                           fmt::format("grid: {} bytes exceed the map cache of {} bytes "
+                                       "(--map-cache-bytes); send it inline instead",
+                                       put.bytes, maps_.stats().capacity_bytes));
   }
-  response->set_map_id(ToHex(put.id));
-  response->set_already_present(put.already_present);
-  response->set_bytes(put.bytes);
+  wire::ToPutObstacleMapResponse(put.id, put.already_present, put.bytes, response);
   return grpc::Status::OK;
 }
 
@@ -266,19 +264,16 @@ grpc::Status Engine::GetManipulator(const v1::GetManipulatorRequest& request,
                                     v1::Manipulator* response) const {
   const LoadedManipulator* m = nullptr;
   if (grpc::Status s = Lookup(request.name(), &m); !s.ok()) return s;
-  FromManipulator(m->manipulator, m->densities, m == catalog()->Find(""), response);
+  wire::FromManipulator(m->manipulator, m->densities, m == catalog()->Find(""), response);
   return grpc::Status::OK;
 }
 
 grpc::Status Engine::ListManipulators(v1::ListManipulatorsResponse* response) const {
   const Catalog* c = catalog();
-  if (c == nullptr) {
-    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                        "densities are not resident yet; retry when health is SERVING");
-  }
+  if (c == nullptr) return NotServing();
   bool first = true;
   for (const auto& m : c->manipulators()) {
-    FromManipulator(m->manipulator, m->densities, first, response->add_manipulators());
+    wire::FromManipulator(m->manipulator, m->densities, first, response->add_manipulators());
     first = false;
   }
   return grpc::Status::OK;

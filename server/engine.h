@@ -14,7 +14,6 @@
 
 #include <grpcpp/support/status.h>
 
-#include "convert.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/reach.h"
@@ -22,11 +21,18 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.pb.h"
+#include "densik/wire/query.h"
+#include "densik/wire/request_limits.h"
 #include "map_registry.h"
 #include "metrics.h"
 #include "thread_pool.h"
 
 namespace densik::server {
+
+using wire::BatchQuery;
+using wire::ObstacleSpec;
+using wire::RequestLimits;
+using wire::SolveQuery;
 
 /// A manipulator with its section densities, solver and searchers. Not movable: the solver
 /// and the searchers refer to the other members.
@@ -75,11 +81,6 @@ class Catalog {
  private:
   std::vector<std::unique_ptr<LoadedManipulator>> manipulators_;
 };
-
-/// The outcome of a search (OUTCOME_UNREACHABLE when the target position lies farther from
-/// the base than the reach plus the tolerance, or the search proved it unreachable).
-v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
-                            const Manipulator& manipulator, double tolerance);
 
 /// Thread-safe: every public function may be called from any thread.
 class Engine {

@@ -5,12 +5,6 @@
 
 namespace densik::server {
 
-Digest GridDigest(const OccupancyGrid& grid) {
-  Sha256 sha;
-  sha.Update(CanonicalGridBytes(grid));
-  return sha.Final();
-}
-
 size_t MapRegistry::DigestHash::operator()(const Digest& d) const {
   size_t h;
   std::memcpy(&h, d.data(), sizeof(h));  // a SHA-256 is uniformly distributed already
@@ -21,7 +15,7 @@ MapRegistry::MapRegistry(size_t capacity_bytes) : capacity_bytes_(capacity_bytes
 
 MapRegistry::PutResult MapRegistry::Put(const OccupancyGrid& grid) {
   PutResult result;
-  result.id = GridDigest(grid);
+  result.id = wire::GridDigest(grid);
   result.bytes = grid.cells().size();
   std::lock_guard lock(mutex_);
   if (auto it = index_.find(result.id); it != index_.end()) {

@@ -15,14 +15,11 @@
 #include "densik/manipulator.h"
 #include "densik/obstacle_map.h"
 #include "densik/sectors.h"
-#include "sha256.h"
+#include "densik/wire/digest.h"
 
 namespace densik::server {
 
-/// SHA-256 of a grid's canonical content: a format tag, origin, resolution (IEEE-754 doubles,
-/// little-endian, -0 as +0), width, height (uint32, little-endian) and the cells normalized to
-/// 0/1. outside_occupied is not part of it: it is a per-request option.
-Digest GridDigest(const OccupancyGrid& grid);
+using wire::Digest;
 
 /// The registry. Thread-safe.
 class MapRegistry {

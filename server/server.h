@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "convert.h"
+#include "densik/wire/request_limits.h"
+#include "densik/wire/service_name.h"
 #include "density_cache.h"
 #include "tls.h"
 
@@ -28,8 +29,8 @@ class MetricsHttpServer;
 class MetricsRegistry;
 class ServiceMetrics;
 
-/// The service name of densik's API, as the health service knows it.
-inline constexpr const char* kServiceName = "densik.v1.InverseKinematics";
+using wire::kServiceName;
+using wire::RequestLimits;
 
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";  ///< HOST:PORT; port 0 picks a free one.

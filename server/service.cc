@@ -6,52 +6,14 @@
 #include <atomic>
 #include <memory>
 
+#include "densik/wire/error_reason.h"
+#include "densik/wire/status_names.h"
+
 namespace densik::server {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-const char* CodeName(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::StatusCode::OK:
-      return "OK";
-    case grpc::StatusCode::CANCELLED:
-      return "CANCELLED";
-    case grpc::StatusCode::UNKNOWN:
-      return "UNKNOWN";
-    case grpc::StatusCode::INVALID_ARGUMENT:
-      return "INVALID_ARGUMENT";
-    case grpc::StatusCode::DEADLINE_EXCEEDED:
-      return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND:
-      return "NOT_FOUND";
-    case grpc::StatusCode::ALREADY_EXISTS:
-      return "ALREADY_EXISTS";
-    case grpc::StatusCode::PERMISSION_DENIED:
-      return "PERMISSION_DENIED";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED:
-      return "RESOURCE_EXHAUSTED";
-    case grpc::StatusCode::FAILED_PRECONDITION:
-      return "FAILED_PRECONDITION";
-    case grpc::StatusCode::ABORTED:
-      return "ABORTED";
-    case grpc::StatusCode::OUT_OF_RANGE:
-      return "OUT_OF_RANGE";
-    case grpc::StatusCode::UNIMPLEMENTED:
-      return "UNIMPLEMENTED";
-    case grpc::StatusCode::INTERNAL:
-      return "INTERNAL";
-    case grpc::StatusCode::UNAVAILABLE:
-      return "UNAVAILABLE";
-    case grpc::StatusCode::DATA_LOSS:
-      return "DATA_LOSS";
-    case grpc::StatusCode::UNAUTHENTICATED:
-      return "UNAUTHENTICATED";
-    default:
-      return "UNKNOWN";
-  }
-}
 
 // SolveBatch: solved on the engine's worker threads, finished by the last of them.
 class BatchReactor final : public grpc::ServerUnaryReactor {
@@ -193,7 +155,7 @@ Counter& ServiceMetrics::Requests(Method method, grpc::StatusCode code) {
   Counter* counter = slot.load(std::memory_order_acquire);
   if (counter == nullptr) {
     // Racing first calls get the same child from the family and store the same pointer.
-    counter = &requests_.With({MethodName(method), CodeName(code)});
+    counter = &requests_.With({MethodName(method), wire::StatusCodeName(code)});
     slot.store(counter, std::memory_order_release);
   }
   return *counter;
@@ -209,7 +171,7 @@ void ServiceMetrics::Record(Method method, const grpc::Status& status, Clock::ti
   const std::string from = peer != nullptr ? *peer : context->peer();
   if (failed) {
     spdlog::warn("{} from {} failed: {} {}", MethodName(method), from,
-                 CodeName(status.error_code()), status.error_message());
+                 wire::StatusCodeName(status.error_code()), status.error_message());
   } else {
     spdlog::debug("{} from {}: OK in {:.1f} us", MethodName(method), from, seconds * 1e6);
   }
@@ -234,7 +196,9 @@ grpc::Status InverseKinematicsService::Admit(ServiceMetrics::Method method, Cloc
   metrics_.CallStarted();
   if (!draining_.load()) return grpc::Status::OK;
   metrics_.CallEnded();
-  const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry");
+  const grpc::Status refused =
+      wire::MakeError(grpc::StatusCode::UNAVAILABLE, wire::ErrorReason::kDraining,
+                      "server is shutting down; retry");
   metrics_.Record(method, refused, start, context);
   return refused;
 }
@@ -286,11 +250,12 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* InverseKinematicsS
   const int limit = engine_.limits().max_streams;
   if (open > limit) {
     open_streams_.fetch_sub(1);
-    const grpc::Status refused(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
+    const grpc::Status refused = wire::MakeError(
+        grpc::StatusCode::RESOURCE_EXHAUSTED, wire::ErrorReason::kTooManyStreams,
         fmt::format("SolveStream: the server already has {} streams open, its limit "
                     "(--max-streams); close one or retry later",
-                    limit));
+                    limit),
+        {{"limit", std::to_string(limit)}});
     metrics_.Record(ServiceMetrics::kSolveStream, refused, start, *context);
     metrics_.CallEnded();
     return new RejectedStream(refused);

@@ -10,8 +10,8 @@
 #include <chrono>
 #include <string>
 
-#include "densik/v1/arena_options.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "densik/wire/arena_options.h"
 #include "engine.h"
 #include "metrics.h"
 

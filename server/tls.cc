@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "densik/wire/openssl_init.h"
+
 namespace densik::server {
 
 namespace {
@@ -88,10 +90,8 @@ std::string TransportDescription(const TlsConfig& tls) {
   return tls.mutual() ? "mutual TLS (client certificates required)" : "TLS";
 }
 
-void InitOpenSslWithoutExitHandler() { OPENSSL_init_crypto(OPENSSL_INIT_NO_ATEXIT, nullptr); }
-
 std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const TlsConfig& tls) {
-  InitOpenSslWithoutExitHandler();
+  wire::InitOpenSslWithoutExitHandler();
   if (!tls.enabled()) return grpc::InsecureServerCredentials();
   if (tls.cert_file.empty() || tls.key_file.empty()) {
     throw std::invalid_argument(tls.cert_file.empty()

@@ -36,10 +36,4 @@ std::string TransportDescription(const TlsConfig& tls);
 ///         --tls-cert / --tls-key come alone.
 std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const TlsConfig& tls);
 
-/// Initializes OpenSSL without its atexit clean-up, so that gRPC threads still running a TLS
-/// handshake while main returns do not take OpenSSL's freed locks (client/src/openssl_init.h
-/// tells the whole story; the client library does the same). The first initialization in a
-/// process decides: MakeServerCredentials and Sha256 call this before their first OpenSSL use.
-void InitOpenSslWithoutExitHandler();
-
 }  // namespace densik::server

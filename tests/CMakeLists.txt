@@ -25,6 +25,7 @@ if(DENSIK_BUILD_SERVER)
   add_subdirectory(replicas)
   add_subdirectory(security)
   add_subdirectory(reliability)
+  add_subdirectory(wire)
 endif()
 
 # densik-sim end to end on a slice of the benchmark, every variant, with the JSON report and the

@@ -23,8 +23,8 @@
 #include "densik/client.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
+#include "densik/wire/option_names.h"
 #include "grid_source.h"
-#include "option_names.h"
 #include "svg.h"
 #include "tls_flags.h"
 
@@ -133,11 +133,11 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   }
   densik::SolveSettings settings;
   settings.manipulator = a.manipulator;
-  settings.avoidance = densik::tools::AvoidanceFromName(a.avoidance);
+  settings.avoidance = densik::wire::AvoidanceFromName(a.avoidance);
   settings.tolerance = a.tolerance;
   settings.outside_occupied = a.outside_occupied;
-  settings.preset = densik::tools::SearchPresetFromName(a.preset);
-  settings.search_mode = densik::tools::SearchModeFromName(a.mode);
+  settings.preset = densik::wire::SearchPresetFromName(a.preset);
+  settings.search_mode = densik::wire::SearchModeFromName(a.mode);
   settings.beam_width = a.beam_width;
   settings.node_budget = a.node_budget;
   settings.time_budget_ms = a.time_budget_ms;
@@ -350,7 +350,7 @@ int main(int argc, char** argv) {
                       "send the grid with the request instead of by map_id");
   solve_cmd->add_option("--avoidance", solve.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
+      ->check(CLI::IsMember(densik::wire::AvoidanceNames()));
   solve_cmd->add_option("--tolerance", solve.tolerance, "convergence tolerance (eq. 15)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -361,12 +361,12 @@ int main(int argc, char** argv) {
   solve_cmd
       ->add_option("--preset", solve.preset,
                    "search preset: fast, balanced or exact (default: the server's)")
-      ->check(CLI::IsMember(densik::tools::SearchPresetNames()));
+      ->check(CLI::IsMember(densik::wire::SearchPresetNames()));
   solve_cmd
       ->add_option("--mode", solve.mode,
                    "search mode: greedy, depth-first or beam (default: "
                    "the preset's)")
-      ->check(CLI::IsMember(densik::tools::SearchModeNames()));
+      ->check(CLI::IsMember(densik::wire::SearchModeNames()));
   solve_cmd->add_option("--beam-width", solve.beam_width, "beam mode: chains kept per module")
       ->check(CLI::PositiveNumber);
   solve_cmd

@@ -1,10 +1,11 @@
 # `cmake --install` makes densik a CMake package: find_package(densik) gives densik::client and
-# densik::core (and densik::proto, which densik::client's headers need).
+# densik::core (and densik::proto and densik::wire, which densik::client's headers need).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# densik_core and densik_proto are defined in core/ and proto/; install(TARGETS) may name them
-# from here (CMake >= 3.13). Their export names follow the densik:: aliases.
+# densik_core, densik_proto and densik_wire are defined in core/, proto/ and wire/;
+# install(TARGETS) may name them from here (CMake >= 3.13). Their export names follow the
+# densik:: aliases.
 set_target_properties(densik_core PROPERTIES EXPORT_NAME core)
 set_target_properties(densik_proto PROPERTIES EXPORT_NAME proto)
 
@@ -14,21 +15,20 @@ set_target_properties(densik_proto PROPERTIES EXPORT_NAME proto)
 # PUBLIC $<BUILD_INTERFACE:${DENSIK_PROTO_OUT}> $<INSTALL_INTERFACE:include>).)
 get_target_property(densik_proto_binary_dir densik_proto BINARY_DIR)
 set(densik_proto_gen_dir ${densik_proto_binary_dir}/gen)
-# The build tree also keeps proto/ itself there, for densik/v1/wire_enums.h and arena_options.h
-# (not installed: no installed header includes them).
 set_target_properties(densik_proto PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES
-    "$<BUILD_INTERFACE:${densik_proto_gen_dir}>;$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/proto>;$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
+    "$<BUILD_INTERFACE:${densik_proto_gen_dir}>;$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
   INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
     "$<BUILD_INTERFACE:${densik_proto_gen_dir}>;$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 
-install(TARGETS densik_core densik_proto densik_client
+install(TARGETS densik_core densik_proto densik_wire densik_client
   EXPORT densikTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/densik ${CMAKE_CURRENT_SOURCE_DIR}/include/densik
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/densik ${PROJECT_SOURCE_DIR}/wire/include/densik
+                  ${CMAKE_CURRENT_SOURCE_DIR}/include/densik
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${densik_proto_gen_dir}/
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}

@@ -25,8 +25,8 @@
 
 #include "densik/client.h"
 #include "densik/map_io.h"
+#include "densik/wire/option_names.h"
 #include "grid_source.h"
-#include "option_names.h"
 #include "stats.h"
 #include "tls_flags.h"
 
@@ -621,13 +621,13 @@ int main(int argc, char** argv) {
                  "or server (the server's default)")
       ->capture_default_str()
       ->check(CLI::IsMember([] {
-        std::vector<std::string> names = densik::tools::SearchPresetNames();
+        std::vector<std::string> names = densik::wire::SearchPresetNames();
         names.push_back("server");
         return names;
       }()));
   app.add_option("--avoidance", config.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
+      ->check(CLI::IsMember(densik::wire::AvoidanceNames()));
   app.add_option("--timeout", config.timeout_s, "deadline of each call, seconds")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -677,8 +677,8 @@ int main(int argc, char** argv) {
   densik::Client& client = *w.clients.front();
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
-  w.settings.avoidance = densik::tools::AvoidanceFromName(config.avoidance);
-  w.settings.preset = densik::tools::SearchPresetFromName(config.preset);
+  w.settings.avoidance = densik::wire::AvoidanceFromName(config.avoidance);
+  w.settings.preset = densik::wire::SearchPresetFromName(config.preset);
   std::optional<densik::OccupancyGrid> grid;
   try {
     if (!config.map_file.empty()) grid = densik::LoadMapServerMap(config.map_file);

@@ -11,7 +11,7 @@
 #include <utility>
 
 #include "densik/client.h"
-#include "openssl_init.h"
+#include "densik/wire/openssl_init.h"
 
 namespace densik {
 
@@ -41,7 +41,7 @@ TlsOptions TlsOptions::FromFiles(const std::string& root_certs_file,
 }
 
 std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOptions& tls) {
-  internal::InitOpenSslWithoutExitHandler();
+  wire::InitOpenSslWithoutExitHandler();
   if (!tls.enabled) return grpc::InsecureChannelCredentials();
   if (tls.cert_chain.empty() != tls.private_key.empty()) {
     throw std::invalid_argument(

@@ -24,9 +24,9 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
-#include "densik/v1/wire_enums.h"
-#include "densik/v1/wire_geometry.h"
-#include "option_names.h"
+#include "densik/wire/enums.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/option_names.h"
 #include "tls_flags.h"
 
 namespace {
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   app.add_option("--targets", targets_file, "targets CSV (x,y,theta)")->required();
   app.add_option("--variants", variant_names, "NONE,A,AB,ABC")
       ->delimiter(',')
-      ->check(CLI::IsMember(densik::tools::AvoidanceNames()))
+      ->check(CLI::IsMember(densik::wire::AvoidanceNames()))
       ->capture_default_str();
   app.add_option("--limit", limit, "at most this many targets per map (0: all)");
   app.add_flag("--verify", verify,
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
 
   std::vector<Variant> variants;
   for (const std::string& name : variant_names) {
-    const densik::Avoidance avoidance = densik::tools::AvoidanceFromName(name);
+    const densik::Avoidance avoidance = densik::wire::AvoidanceFromName(name);
     variants.push_back({name, avoidance, avoidance != densik::Avoidance::kNone});
   }
 

@@ -17,10 +17,11 @@ add_executable(densik_openssl_exit_probe openssl_exit_probe.cc)
 target_link_libraries(densik_openssl_exit_probe PRIVATE densik::client densik::service
                       OpenSSL::Crypto Threads::Threads)
 
-# No server needed: latency statistics, the digest against the server's, CLI usage errors,
-# OpenSSL at exit.
+# No densik server needed: latency statistics, the digest against the server's, CLI usage
+# errors, OpenSSL at exit, map recovery against a fake service.
 add_executable(densik_client_unit_tests stats_test.cc digest_test.cc usage_test.cc
-                                        answer_wire_test.cc openssl_exit_test.cc)
+                                        answer_wire_test.cc openssl_exit_test.cc
+                                        map_recovery_test.cc)
 target_link_libraries(densik_client_unit_tests PRIVATE densik_loadstats densik::client
                       densik_client_tools densik::service GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_client_unit_tests PRIVATE ${DENSIK_CLIENT_TEST_DEFINITIONS})

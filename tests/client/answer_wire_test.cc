@@ -9,10 +9,11 @@
 #include <cmath>
 #include <string>
 
-#include "convert.h"
 #include "densik/client.h"
 #include "densik/manipulator.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 
 namespace densik {
 namespace {
@@ -34,7 +35,7 @@ Solution SomeSolution() {
 TEST(RequestWireTest, PosesAndGridsArriveAsSent) {
   const Pose2 target(16.25, -3.5, -2.75);
   Pose2 read;
-  ASSERT_TRUE(server::ToPose(wire::ToWire(target), "target", &read).ok());
+  ASSERT_TRUE(wire::ToPose(wire::ToWire(target), "target", &read).ok());
   EXPECT_EQ(read.x(), target.x());
   EXPECT_EQ(read.y(), target.y());
   EXPECT_EQ(read.theta(), target.theta());
@@ -51,8 +52,7 @@ TEST(RequestWireTest, PosesAndGridsArriveAsSent) {
   EXPECT_EQ(sent.cells(), std::string(cells.begin(), cells.end()));
   OccupancyGrid received;
   ASSERT_TRUE(
-      server::ToGrid(sent, "grid", server::RequestLimits{}, /*outside_occupied=*/true, &received)
-          .ok());
+      wire::ToGrid(sent, "grid", wire::RequestLimits{}, /*outside_occupied=*/true, &received).ok());
   EXPECT_EQ(received.origin(), grid.origin());
   EXPECT_EQ(received.resolution(), grid.resolution());
   EXPECT_EQ(received.width(), grid.width());
@@ -64,7 +64,7 @@ TEST(RequestWireTest, PosesAndGridsArriveAsSent) {
 TEST(AnswerWireTest, EveryFigureSurvivesTheRoundTripExactly) {
   const Solution s = SomeSolution();
   v1::SolveResponse sent;
-  server::FromSolution(s, v1::OUTCOME_COLLISION, &sent);
+  wire::FromSolution(s, v1::OUTCOME_COLLISION, &sent);
   v1::SolveResponse received;
   ASSERT_TRUE(received.ParseFromString(sent.SerializeAsString()));
   const SolveResult r = ToSolveResult(grpc::Status::OK, received);
@@ -90,7 +90,7 @@ TEST(AnswerWireTest, EveryFigureSurvivesTheRoundTripExactly) {
 TEST(AnswerWireTest, FramesArePackedInField12) {
   const Solution s = SomeSolution();
   v1::SolveResponse only_frames;
-  server::FromSolution(s, v1::OUTCOME_COLLISION, &only_frames);
+  wire::FromSolution(s, v1::OUTCOME_COLLISION, &only_frames);
   v1::SolveResponse frames;
   *frames.mutable_frames() = only_frames.frames();
   const std::string wire = frames.SerializeAsString();

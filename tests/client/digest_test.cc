@@ -7,14 +7,14 @@
 #include "densik/client.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
+#include "densik/wire/digest.h"
 #include "grid_source.h"
 #include "map_registry.h"
-#include "sha256.h"
 
 namespace densik {
 namespace {
 
-std::string ServerId(const OccupancyGrid& grid) { return server::ToHex(server::GridDigest(grid)); }
+std::string ServerId(const OccupancyGrid& grid) { return wire::ToHex(wire::GridDigest(grid)); }
 
 TEST(MapDigest, EqualsServerDigestOnBenchmarkMaps) {
   for (const char* name : {"map_1000.yaml", "map_1003.yaml"}) {

@@ -14,7 +14,7 @@
 
 #include "densik/client.h"
 #include "densik/map_digest.h"
-#include "sha256.h"
+#include "densik/wire/digest.h"
 #include "tls.h"
 
 namespace {
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   } else if (entry == "server-credentials") {
     densik::server::MakeServerCredentials(densik::server::TlsConfig{});
   } else if (entry == "server-sha256") {
-    densik::server::Sha256 sha;
+    densik::wire::Sha256 sha;
   } else {
     std::fprintf(stderr,
                  "usage: %s map-digest|channel-credentials|server-credentials|server-sha256\n",

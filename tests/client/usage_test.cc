@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "option_names.h"
+#include "densik/wire/option_names.h"
 #include "run_command.h"
 
 namespace densik {
@@ -19,35 +19,35 @@ const std::string kLoadtest = DENSIK_LOADTEST;
 // The flag names both tools accept (CLI11 checks a flag against them before these run).
 // The lists the flags check against are the names the functions map, each to its own value.
 TEST(OptionNames, TheFlagsListsAreTheMappedNames) {
-  EXPECT_EQ(tools::AvoidanceNames(), (std::vector<std::string>{"NONE", "A", "AB", "ABC"}));
-  EXPECT_EQ(tools::SearchPresetNames(), (std::vector<std::string>{"fast", "balanced", "exact"}));
-  EXPECT_EQ(tools::SearchModeNames(), (std::vector<std::string>{"greedy", "depth-first", "beam"}));
+  EXPECT_EQ(wire::AvoidanceNames(), (std::vector<std::string>{"NONE", "A", "AB", "ABC"}));
+  EXPECT_EQ(wire::SearchPresetNames(), (std::vector<std::string>{"fast", "balanced", "exact"}));
+  EXPECT_EQ(wire::SearchModeNames(), (std::vector<std::string>{"greedy", "depth-first", "beam"}));
   std::set<int> avoidances, presets, modes;
-  for (const std::string& n : tools::AvoidanceNames()) {
-    avoidances.insert(static_cast<int>(tools::AvoidanceFromName(n)));
+  for (const std::string& n : wire::AvoidanceNames()) {
+    avoidances.insert(static_cast<int>(wire::AvoidanceFromName(n)));
   }
-  for (const std::string& n : tools::SearchPresetNames()) {
-    presets.insert(tools::SearchPresetFromName(n));
+  for (const std::string& n : wire::SearchPresetNames()) {
+    presets.insert(wire::SearchPresetFromName(n));
   }
-  for (const std::string& n : tools::SearchModeNames()) modes.insert(tools::SearchModeFromName(n));
+  for (const std::string& n : wire::SearchModeNames()) modes.insert(wire::SearchModeFromName(n));
   EXPECT_EQ(avoidances.size(), 4u);
   EXPECT_EQ(presets.size(), 3u);
   EXPECT_EQ(modes.size(), 3u);
 }
 
 TEST(OptionNames, EachFlagNameMapsToItsValue) {
-  EXPECT_EQ(tools::AvoidanceFromName("NONE"), Avoidance::kNone);
-  EXPECT_EQ(tools::AvoidanceFromName("A"), Avoidance::kA);
-  EXPECT_EQ(tools::AvoidanceFromName("AB"), Avoidance::kAB);
-  EXPECT_EQ(tools::AvoidanceFromName("ABC"), Avoidance::kABC);
-  EXPECT_EQ(tools::SearchPresetFromName("fast"), v1::SEARCH_PRESET_FAST);
-  EXPECT_EQ(tools::SearchPresetFromName("balanced"), v1::SEARCH_PRESET_BALANCED);
-  EXPECT_EQ(tools::SearchPresetFromName("exact"), v1::SEARCH_PRESET_EXACT);
-  EXPECT_EQ(tools::SearchPresetFromName(""), v1::SEARCH_PRESET_UNSPECIFIED);
-  EXPECT_EQ(tools::SearchModeFromName("greedy"), v1::SEARCH_MODE_GREEDY);
-  EXPECT_EQ(tools::SearchModeFromName("depth-first"), v1::SEARCH_MODE_DEPTH_FIRST);
-  EXPECT_EQ(tools::SearchModeFromName("beam"), v1::SEARCH_MODE_BEAM);
-  EXPECT_EQ(tools::SearchModeFromName(""), v1::SEARCH_MODE_UNSPECIFIED);
+  EXPECT_EQ(wire::AvoidanceFromName("NONE"), Avoidance::kNone);
+  EXPECT_EQ(wire::AvoidanceFromName("A"), Avoidance::kA);
+  EXPECT_EQ(wire::AvoidanceFromName("AB"), Avoidance::kAB);
+  EXPECT_EQ(wire::AvoidanceFromName("ABC"), Avoidance::kABC);
+  EXPECT_EQ(wire::SearchPresetFromName("fast"), v1::SEARCH_PRESET_FAST);
+  EXPECT_EQ(wire::SearchPresetFromName("balanced"), v1::SEARCH_PRESET_BALANCED);
+  EXPECT_EQ(wire::SearchPresetFromName("exact"), v1::SEARCH_PRESET_EXACT);
+  EXPECT_EQ(wire::SearchPresetFromName(""), v1::SEARCH_PRESET_UNSPECIFIED);
+  EXPECT_EQ(wire::SearchModeFromName("greedy"), v1::SEARCH_MODE_GREEDY);
+  EXPECT_EQ(wire::SearchModeFromName("depth-first"), v1::SEARCH_MODE_DEPTH_FIRST);
+  EXPECT_EQ(wire::SearchModeFromName("beam"), v1::SEARCH_MODE_BEAM);
+  EXPECT_EQ(wire::SearchModeFromName(""), v1::SEARCH_MODE_UNSPECIFIED);
 }
 
 TEST(CliUsage, NoSubcommandIsUsageError) {

@@ -9,10 +9,11 @@
 #include <optional>
 #include <string_view>
 
-#include "convert.h"
 #include "densik/collision.h"
 #include "densik/map_io.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -68,7 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   densik::server::Engine& engine = densik::fuzz::FuzzEngine();
   densik::OccupancyGrid received;
   const grpc::Status s =
-      densik::server::ToGrid(densik::wire::ToWire(grid), "grid", engine.limits(), false, &received);
+      densik::wire::ToGrid(densik::wire::ToWire(grid), "grid", engine.limits(), false, &received);
   if (!s.ok()) {
     DENSIK_FUZZ_CHECK(s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
                       s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED);

@@ -5,11 +5,13 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "convert.h"
 #include "densik/map_digest.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "fuzz_support.h"
 
 namespace server = densik::server;
+namespace wire = densik::wire;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   densik::fuzz::FuzzEngine();
@@ -25,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const grpc::Status status = engine.PutObstacleMap(request, &response);
   densik::OccupancyGrid grid;
   const grpc::Status converted =
-      request.has_grid() ? server::ToGrid(request.grid(), "grid", engine.limits(), false, &grid)
+      request.has_grid() ? wire::ToGrid(request.grid(), "grid", engine.limits(), false, &grid)
                          : grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "grid: required");
   if (!converted.ok()) {
     DENSIK_FUZZ_CHECK(status.error_code() == converted.error_code());

@@ -7,17 +7,19 @@
 #include <cstdint>
 #include <optional>
 
-#include "convert.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "fuzz_support.h"
 
 namespace {
 
 using densik::OccupancyGrid;
 namespace server = densik::server;
+namespace wire = densik::wire;
 
 using densik::fuzz::KnownGrid;
-server::Digest known_id;
+wire::Digest known_id;
 
 }  // namespace
 
@@ -27,7 +29,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   *put.mutable_grid() = densik::wire::ToWire(KnownGrid(false));
   densik::v1::PutObstacleMapResponse response;
   DENSIK_FUZZ_CHECK(engine.PutObstacleMap(put, &response).ok());
-  DENSIK_FUZZ_CHECK(server::ToMapId(response.map_id(), "map_id", &known_id).ok());
+  DENSIK_FUZZ_CHECK(wire::ToMapId(response.map_id(), "map_id", &known_id).ok());
   return 0;
 }
 
@@ -40,8 +42,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const grpc::Status status = engine.Solve(request, &response);
 
   // The conversion alone must agree with the engine on what it rejects.
-  server::SolveQuery query;
-  const grpc::Status converted = server::ToSolveQuery(request, engine.limits(), &query);
+  wire::SolveQuery query;
+  const grpc::Status converted = wire::ToSolveQuery(request, engine.limits(), &query);
   if (!converted.ok()) {
     DENSIK_FUZZ_CHECK(!status.ok());
     DENSIK_FUZZ_CHECK(status.error_code() == converted.error_code());
@@ -55,12 +57,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   std::optional<OccupancyGrid> grid;
   switch (query.obstacles.kind) {
-    case server::ObstacleSpec::Kind::kFreeSpace:
+    case wire::ObstacleSpec::Kind::kFreeSpace:
       break;
-    case server::ObstacleSpec::Kind::kInlineGrid:
+    case wire::ObstacleSpec::Kind::kInlineGrid:
       grid = std::move(query.obstacles.grid);
       break;
-    case server::ObstacleSpec::Kind::kMapId:
+    case wire::ObstacleSpec::Kind::kMapId:
       if (query.obstacles.map_id != known_id) {
         DENSIK_FUZZ_CHECK(status.error_code() == grpc::StatusCode::NOT_FOUND);
         return 0;

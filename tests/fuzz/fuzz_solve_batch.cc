@@ -9,10 +9,12 @@
 #include <mutex>
 #include <optional>
 
-#include "convert.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "fuzz_support.h"
 
 namespace server = densik::server;
+namespace wire = densik::wire;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   densik::fuzz::FuzzEngine();
@@ -26,8 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   server::Engine::BatchJob job;
   const grpc::Status prepared = engine.PrepareBatch(request, &job);
-  server::BatchQuery query;
-  const grpc::Status converted = server::ToBatchQuery(request, engine.limits(), &query);
+  wire::BatchQuery query;
+  const grpc::Status converted = wire::ToBatchQuery(request, engine.limits(), &query);
   if (!converted.ok()) {
     DENSIK_FUZZ_CHECK(prepared.error_code() == converted.error_code());
     DENSIK_FUZZ_CHECK(!prepared.error_message().empty());
@@ -38,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     DENSIK_FUZZ_CHECK(prepared.error_code() == grpc::StatusCode::NOT_FOUND);
     return 0;
   }
-  DENSIK_FUZZ_CHECK(query.obstacles.kind != server::ObstacleSpec::Kind::kMapId);
+  DENSIK_FUZZ_CHECK(query.obstacles.kind != wire::ObstacleSpec::Kind::kMapId);
   DENSIK_FUZZ_CHECK(job.query.targets.size() == query.targets.size());
 
   densik::v1::SolveBatchResponse response;
@@ -61,8 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   DENSIK_FUZZ_CHECK(result->ok());
   DENSIK_FUZZ_CHECK(response.results_size() == static_cast<int>(query.targets.size()));
   const densik::OccupancyGrid* grid = nullptr;
-  if (query.obstacles.kind == server::ObstacleSpec::Kind::kInlineGrid)
-    grid = &*query.obstacles.grid;
+  if (query.obstacles.kind == wire::ObstacleSpec::Kind::kInlineGrid) grid = &*query.obstacles.grid;
   for (const densik::v1::SolveResponse& r : response.results()) {
     densik::fuzz::CheckResponse(*job.manipulator, grid, r);
   }

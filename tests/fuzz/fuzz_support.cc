@@ -9,8 +9,8 @@
 
 namespace densik::fuzz {
 
-server::RequestLimits FuzzLimits() {
-  server::RequestLimits limits;
+wire::RequestLimits FuzzLimits() {
+  wire::RequestLimits limits;
   limits.max_grid_cells = int64_t{1} << 16;
   limits.max_batch = 64;
   return limits;

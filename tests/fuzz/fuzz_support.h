@@ -25,7 +25,7 @@ namespace densik::fuzz {
 
 /// The limits the fuzz engine runs with: small, so that an iteration stays fast, and small
 /// enough that the fuzzer reaches both sides of every limit check.
-server::RequestLimits FuzzLimits();
+wire::RequestLimits FuzzLimits();
 
 /// One engine per process holding "paper-4" (the default) and "paper-6" with their densities,
 /// one worker thread and a 4 MiB map cache. Built on first use (from LLVMFuzzerInitialize).

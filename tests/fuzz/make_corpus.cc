@@ -8,11 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "convert.h"
 #include "densik/manipulator.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "density_cache.h"
 #include "fuzz_support.h"
 

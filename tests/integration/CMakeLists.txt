@@ -10,6 +10,7 @@ add_executable(densik_integration_tests
   startup_cache_test.cc
   shutdown_test.cc
   search_service_test.cc
+  error_details_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
   densik::service densik::proto densik::core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
@@ -20,4 +21,5 @@ add_dependencies(densik_integration_tests densik-server)
 
 densik_add_gtests(EXECUTABLE densik_integration_tests PREFIX integration
   NAMES ServiceTest ServiceMetricsTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
+        ErrorDetailsTest
   TIMEOUT 300 LABELS integration)

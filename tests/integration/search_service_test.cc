@@ -92,7 +92,7 @@ TEST_F(SearchServiceTest, ExactFindsWhatGreedyMissesAndMatchesTheCoreSearcher) {
     ASSERT_TRUE(s.ok()) << s.error_message();
     ExpectConsistent(response, target, map_);
     ExpectSameAsCore(response, expected.solution);
-    EXPECT_EQ(response.verdict(), server::ToProtoVerdict(expected.verdict));
+    EXPECT_EQ(response.verdict(), wire::ToWire(expected.verdict));
     EXPECT_EQ(response.search_nodes(), expected.nodes);
     rescued += !greedy.converged && response.converged();
     proved +=
@@ -120,7 +120,7 @@ TEST_F(SearchServiceTest, DefaultPresetIsBalancedAndDeterministic) {
     const SearchResult expected = searcher_->Search(targets[k], field_, balanced);
     ExpectConsistent(response, targets[k], map_);
     ExpectSameAsCore(response, expected.solution);
-    EXPECT_EQ(response.verdict(), server::ToProtoVerdict(expected.verdict));
+    EXPECT_EQ(response.verdict(), wire::ToWire(expected.verdict));
     ++compared;
   }
   EXPECT_GE(compared, 50);

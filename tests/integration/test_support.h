@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "convert.h"
 #include "densik/collision.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
@@ -22,7 +21,10 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/enums.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/request_validation.h"
+#include "densik/wire/response.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server.h"
 

@@ -3,8 +3,8 @@
 // stays healthy (health SERVING, a Solve answers). Each test runs its own server with small
 // limits (densities from the suite's cache).
 #include "densik/sectors.h"
+#include "densik/wire/digest.h"
 #include "reliability_support.h"
-#include "sha256.h"
 
 namespace densik::test {
 namespace {
@@ -165,7 +165,7 @@ TEST(LimitsTest, MapCacheBytesEvictsLeastRecentlyUsedAndRefusesALargerMap) {
   auto server = StartServer(config);
   auto stub = v1::InverseKinematics::NewStub(Connect(server->port()));
   const server::MapRegistry& maps = server->engine().maps();
-  auto held = [&](const std::string& id) { return maps.Contains(*server::ParseHexDigest(id)); };
+  auto held = [&](const std::string& id) { return maps.Contains(*wire::ParseHexDigest(id)); };
 
   // Three maps of 4,000 cells in a cache of 10,000: the least recently used one goes.
   std::string a, b, c;

@@ -1,4 +1,4 @@
-#include "convert.h"
+#include "densik/wire/request_validation.h"
 
 #include <fmt/format.h>
 
@@ -8,15 +8,24 @@
 #include <limits>
 #include <optional>
 
-#include "densik/v1/wire_enums.h"
-#include "densik/v1/wire_geometry.h"
+#include "densik/sectors.h"
+#include "densik/wire/enums.h"
+#include "densik/wire/error_reason.h"
 
-namespace densik::server {
+namespace densik::wire {
 
 namespace {
 
 grpc::Status Invalid(const std::string& field, const std::string& what) {
-  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, field + ": " + what);
+  return MakeFieldError(grpc::StatusCode::INVALID_ARGUMENT, ErrorReason::kInvalidField, field,
+                        what);
+}
+
+// A field over one of the server's limits.
+template <typename Limit>
+grpc::Status OverLimit(const std::string& field, const std::string& what, Limit limit) {
+  return MakeFieldError(grpc::StatusCode::RESOURCE_EXHAUSTED, ErrorReason::kLimitExceeded, field,
+                        what, {{"limit", fmt::format("{}", limit)}});
 }
 
 grpc::Status CheckFinite(double value, const std::string& field) {
@@ -74,10 +83,11 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   }
   const uint64_t cells = uint64_t{grid.width()} * uint64_t{grid.height()};
   if (cells > static_cast<uint64_t>(limits.max_grid_cells)) {
-    return grpc::Status(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
-        fmt::format("{}: {} x {} = {} cells exceed the server's limit of {} (--max-grid-cells)",
-                    field, grid.width(), grid.height(), cells, limits.max_grid_cells));
+    return OverLimit(field,
+                     fmt::format("{} x {} = {} cells exceed the server's limit of {} "
+                                 "(--max-grid-cells)",
+                                 grid.width(), grid.height(), cells, limits.max_grid_cells),
+                     limits.max_grid_cells);
   }
   constexpr uint32_t kMaxSide = std::numeric_limits<int32_t>::max();
   if (grid.width() > kMaxSide || grid.height() > kMaxSide) {
@@ -89,11 +99,11 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   const double pad = ObstacleField::PadCells(sectors, grid.resolution());
   const double padded = (grid.width() + 2.0 * pad + 2.0) * (grid.height() + 2.0 * pad + 2.0);
   if (padded > static_cast<double>(limits.max_grid_cells)) {
-    return grpc::Status(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
-        fmt::format("{}.resolution: {} pads the grid to {:.0f} cells, over the server's limit "
-                    "of {} (--max-grid-cells)",
-                    field, grid.resolution(), padded, limits.max_grid_cells));
+    return OverLimit(field + ".resolution",
+                     fmt::format("{} pads the grid to {:.0f} cells, over the server's limit "
+                                 "of {} (--max-grid-cells)",
+                                 grid.resolution(), padded, limits.max_grid_cells),
+                     limits.max_grid_cells);
   }
   if (grid.cells().size() != cells) {
     return Invalid(field + ".cells",
@@ -128,47 +138,24 @@ grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimit
     }
     solve.tolerance = tolerance;
   }
-  SearchPreset preset = limits.default_preset;
-  switch (options.preset()) {
-    case v1::SEARCH_PRESET_UNSPECIFIED:
-      break;
-    case v1::SEARCH_PRESET_FAST:
-      preset = SearchPreset::kFast;
-      break;
-    case v1::SEARCH_PRESET_BALANCED:
-      preset = SearchPreset::kBalanced;
-      break;
-    case v1::SEARCH_PRESET_EXACT:
-      preset = SearchPreset::kExact;
-      break;
-    default:
-      return Invalid("options.preset", fmt::format("unknown value {}", options.preset()));
+  if (!IsKnown(options.preset())) {
+    return Invalid("options.preset", fmt::format("unknown value {}", options.preset()));
   }
-  SearchOptions search = PresetOptions(preset);
-  switch (options.search_mode()) {
-    case v1::SEARCH_MODE_UNSPECIFIED:
-      break;
-    case v1::SEARCH_MODE_GREEDY:
-      search.mode = SearchMode::kGreedy;
-      break;
-    case v1::SEARCH_MODE_DEPTH_FIRST:
-      search.mode = SearchMode::kDepthFirst;
-      break;
-    case v1::SEARCH_MODE_BEAM:
-      search.mode = SearchMode::kBeam;
-      break;
-    default:
-      return Invalid("options.search_mode", fmt::format("unknown value {}", options.search_mode()));
+  SearchOptions search = PresetOptions(FromWire(options.preset()).value_or(limits.default_preset));
+  if (!IsKnown(options.search_mode())) {
+    return Invalid("options.search_mode", fmt::format("unknown value {}", options.search_mode()));
   }
+  if (const std::optional<SearchMode> mode = FromWire(options.search_mode())) search.mode = *mode;
   if (options.has_beam_width()) {
     if (options.beam_width() < 1) {
       return Invalid("options.beam_width",
                      fmt::format("must be >= 1, got {}", options.beam_width()));
     }
     if (options.beam_width() > limits.max_beam_width) {
-      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          fmt::format("options.beam_width: {} exceeds the server's limit of {}",
-                                      options.beam_width(), limits.max_beam_width));
+      return OverLimit("options.beam_width",
+                       fmt::format("{} exceeds the server's limit of {}", options.beam_width(),
+                                   limits.max_beam_width),
+                       limits.max_beam_width);
     }
     search.beam_width = options.beam_width();
   }
@@ -194,11 +181,11 @@ grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimit
                      fmt::format("must be finite and > 0, got {}", budget_ms));
     }
     if (budget_ms > limits.max_time_budget_ms) {
-      return grpc::Status(
-          grpc::StatusCode::RESOURCE_EXHAUSTED,
-          fmt::format("options.time_budget_ms: {} ms exceeds the server's limit of {} ms "
-                      "(--max-time-budget-ms)",
-                      budget_ms, limits.max_time_budget_ms));
+      return OverLimit("options.time_budget_ms",
+                       fmt::format("{} ms exceeds the server's limit of {} ms "
+                                   "(--max-time-budget-ms)",
+                                   budget_ms, limits.max_time_budget_ms),
+                       limits.max_time_budget_ms);
     }
   }
   // Every search is bounded in time: no request can hold a worker for longer.
@@ -240,10 +227,10 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
     return Invalid("targets", "empty batch; send at least one target");
   }
   if (request.targets_size() > limits.max_batch) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        fmt::format("targets: {} targets exceed the server's batch limit of {} "
-                                    "(--max-batch)",
-                                    request.targets_size(), limits.max_batch));
+    return OverLimit("targets",
+                     fmt::format("{} targets exceed the server's batch limit of {} (--max-batch)",
+                                 request.targets_size(), limits.max_batch),
+                     limits.max_batch);
   }
   out->targets.resize(static_cast<size_t>(request.targets_size()));
   for (int k = 0; k < request.targets_size(); ++k) {
@@ -262,62 +249,10 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
 }
 
-void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out) {
-  out->mutable_states()->Assign(solution.states.begin(), solution.states.end());
-  google::protobuf::RepeatedField<double>& frames = *out->mutable_frames();
-  // Reserved, then appended: no zero fill of values written right after.
-  frames.Clear();
-  frames.Reserve(3 * static_cast<int>(solution.frames.size()));
-  for (const Pose2& frame : solution.frames) {
-    frames.AddAlreadyReserved(frame.x());
-    frames.AddAlreadyReserved(frame.y());
-    frames.AddAlreadyReserved(frame.theta());
-  }
-  wire::ToWire(solution.end_effector, out->mutable_end_effector());
-  out->set_error(solution.error);
-  out->set_collision_free(solution.collision_free);
-  out->set_converged(solution.converged);
-  out->set_solve_time_us(std::chrono::duration<double, std::micro>(solution.solve_time).count());
-  out->set_outcome(outcome);
-  out->set_first_colliding_module(solution.first_colliding_module);
+grpc::Status ToUploadedGrid(const v1::PutObstacleMapRequest& request, const RequestLimits& limits,
+                            OccupancyGrid* out) {
+  if (!request.has_grid()) return Invalid("grid", "required");
+  return ToGrid(request.grid(), "grid", limits, false, out);
 }
 
-v1::Verdict ToProtoVerdict(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::kConverged:
-      return v1::VERDICT_CONVERGED;
-    case Verdict::kNotFound:
-      return v1::VERDICT_NOT_FOUND;
-    case Verdict::kUnreachable:
-      return v1::VERDICT_UNREACHABLE;
-    case Verdict::kBlocked:
-      return v1::VERDICT_BLOCKED;
-  }
-  return v1::VERDICT_UNSPECIFIED;
-}
-
-void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
-                     bool is_default, v1::Manipulator* out) {
-  out->set_name(manipulator.name());
-  wire::ToWire(manipulator.base(), out->mutable_base());
-  for (const Module& module : manipulator.modules()) {
-    v1::Module* m = out->add_modules();
-    m->set_kind(module.kind);
-    for (const ModuleState& state : module.states) {
-      v1::ModuleState* s = m->add_states();
-      wire::ToWire(state.transform, s->mutable_transform());
-      for (const Eigen::Vector2d& p : state.body) {
-        v1::Point2D* q = s->add_body();
-        q->set_x(p.x());
-        q->set_y(p.y());
-      }
-    }
-  }
-  out->set_reach(manipulator.Reach());
-  out->mutable_density_grid()->set_cell_size(densities.spec().cell_size);
-  out->mutable_density_grid()->set_orientation_bins(densities.spec().orientation_bins);
-  out->set_density_bytes(densities.memory_bytes());
-  out->set_is_default(is_default);
-}
-
-}  // namespace densik::server
+}  // namespace densik::wire

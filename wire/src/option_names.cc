@@ -1,8 +1,8 @@
-#include "option_names.h"
+#include "densik/wire/option_names.h"
 
 #include <utility>
 
-namespace densik::tools {
+namespace densik::wire {
 
 namespace {
 
@@ -53,4 +53,4 @@ std::vector<std::string> AvoidanceNames() { return Names(kAvoidances); }
 std::vector<std::string> SearchPresetNames() { return Names(kPresets); }
 std::vector<std::string> SearchModeNames() { return Names(kModes); }
 
-}  // namespace densik::tools
+}  // namespace densik::wire

@@ -1,4 +1,5 @@
-// SHA-256 digests (OpenSSL EVP) for map ids and density-cache checksums.
+// SHA-256 digests (OpenSSL EVP) and their hexadecimal form: map ids, the map digest a client
+// computes before uploading, and the density cache's checksums.
 #pragma once
 
 #include <array>
@@ -8,7 +9,10 @@
 #include <string>
 #include <string_view>
 
-namespace densik::server {
+#include "densik/obstacle_map.h"
+#include "densik/v1/inverse_kinematics.pb.h"
+
+namespace densik::wire {
 
 /// A SHA-256 digest.
 using Digest = std::array<uint8_t, 32>;
@@ -40,4 +44,15 @@ std::string ToHex(const Digest& digest);
 /// Parses 64 hexadecimal digits (lowercase only: ids are canonical); nullopt otherwise.
 std::optional<Digest> ParseHexDigest(std::string_view hex);
 
-}  // namespace densik::server
+/// The map id of a grid: SHA-256 of its canonical content (CanonicalGridBytes: a format tag,
+/// origin, resolution, width, height and the cells normalized to 0/1). outside_occupied is not
+/// part of it: it is a per-request option.
+Digest GridDigest(const OccupancyGrid& grid);
+
+/// GridDigest as 64 lowercase hexadecimal digits: the map_id PutObstacleMap returns for the
+/// grid, computed by a client before (or without) uploading it.
+std::string GridDigestHex(const OccupancyGrid& grid);
+/// @copydoc GridDigestHex(const OccupancyGrid&)
+std::string GridDigestHex(const v1::OccupancyGrid& grid);
+
+}  // namespace densik::wire

@@ -1,5 +1,6 @@
 // The names the tools' flags take for the solve settings (--avoidance, --preset, --mode),
-// shared by densik-cli and densik-loadtest. CLI11 checks a flag against the names first.
+// shared by densik-cli, densik-loadtest and the bench client: one table per enum gives both
+// directions. CLI11 checks a flag against the names first.
 #pragma once
 
 #include <string>
@@ -8,7 +9,7 @@
 #include "densik/sectors.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 
-namespace densik::tools {
+namespace densik::wire {
 
 /// NONE, A, AB or ABC; any other name is ABC, the default.
 Avoidance AvoidanceFromName(const std::string& name);
@@ -25,4 +26,4 @@ std::vector<std::string> AvoidanceNames();
 std::vector<std::string> SearchPresetNames();
 std::vector<std::string> SearchModeNames();
 
-}  // namespace densik::tools
+}  // namespace densik::wire

@@ -1,4 +1,4 @@
-#include "densik/v1/wire_geometry.h"
+#include "densik/wire/geometry.h"
 
 #include <cstdint>
 #include <string>
@@ -16,6 +16,8 @@ v1::Pose2D ToWire(const Pose2& pose) {
   ToWire(pose, &out);
   return out;
 }
+
+Pose2 FromWire(const v1::Pose2D& pose) { return Pose2(pose.x(), pose.y(), pose.theta()); }
 
 v1::OccupancyGrid ToWire(const OccupancyGrid& grid) {
   v1::OccupancyGrid out;

@@ -1,12 +1,12 @@
-#include "sha256.h"
+#include "densik/wire/digest.h"
 
 #include <openssl/evp.h>
 
 #include <stdexcept>
 
-#include "tls.h"
+#include "densik/wire/openssl_init.h"
 
-namespace densik::server {
+namespace densik::wire {
 
 namespace {
 EVP_MD_CTX* Context(void* p) { return static_cast<EVP_MD_CTX*>(p); }
@@ -77,4 +77,15 @@ std::optional<Digest> ParseHexDigest(std::string_view hex) {
   return digest;
 }
 
-}  // namespace densik::server
+Digest GridDigest(const OccupancyGrid& grid) { return Sha256Of(CanonicalGridBytes(grid)); }
+
+std::string GridDigestHex(const OccupancyGrid& grid) { return ToHex(GridDigest(grid)); }
+
+std::string GridDigestHex(const v1::OccupancyGrid& grid) {
+  const auto* cells = reinterpret_cast<const uint8_t*>(grid.cells().data());
+  return ToHex(Sha256Of(CanonicalGridBytes(grid.origin().x(), grid.origin().y(), grid.resolution(),
+                                           grid.width(), grid.height(),
+                                           std::span(cells, grid.cells().size()))));
+}
+
+}  // namespace densik::wire

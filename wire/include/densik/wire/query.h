@@ -1,0 +1,41 @@
+// A Solve or SolveBatch request as core types, once validated (request_validation.h).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "densik/obstacle_map.h"
+#include "densik/se2.h"
+#include "densik/search.h"
+#include "densik/wire/digest.h"
+
+namespace densik::wire {
+
+/// The obstacles a request names.
+struct ObstacleSpec {
+  enum class Kind { kFreeSpace, kInlineGrid, kMapId };
+  Kind kind = Kind::kFreeSpace;
+  std::optional<OccupancyGrid> grid;  ///< kInlineGrid: with the request's outside_occupied.
+  Digest map_id{};                    ///< kMapId.
+};
+
+/// A validated SolveRequest.
+struct SolveQuery {
+  std::string manipulator;  ///< Empty = the default.
+  Pose2 target;
+  ObstacleSpec obstacles;
+  SearchOptions options;  ///< The preset resolved, explicit parameters applied.
+  bool outside_occupied = false;
+};
+
+/// A validated SolveBatchRequest.
+struct BatchQuery {
+  std::string manipulator;
+  std::vector<Pose2> targets;
+  ObstacleSpec obstacles;
+  SearchOptions options;
+  bool outside_occupied = false;
+};
+
+}  // namespace densik::wire

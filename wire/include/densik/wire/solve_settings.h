@@ -1,0 +1,30 @@
+// The options a client sends with each solve (densik::SolveSettings).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "densik/sectors.h"
+#include "densik/solver.h"
+#include "densik/v1/inverse_kinematics.pb.h"
+
+namespace densik::wire {
+
+/// Options of a solve, sent with each request. Defaults are the server's.
+struct SolveSettings {
+  std::string manipulator;  ///< Empty = the server's default manipulator.
+  Avoidance avoidance = Avoidance::kABC;
+  double tolerance = kDefaultTolerance;  ///< On the error of eq. 15, length units; >= 0.
+  bool outside_occupied = false;         ///< Whether space outside the grid is occupied.
+  /// Search preset: UNSPECIFIED = the server's default (see densik-server --default-preset).
+  v1::SearchPreset preset = v1::SEARCH_PRESET_UNSPECIFIED;
+  /// UNSPECIFIED = the preset's mode.
+  v1::SearchMode search_mode = v1::SEARCH_MODE_UNSPECIFIED;
+  /// Explicit search parameters; unset = the preset's (see SolveOptions in the proto).
+  std::optional<int> beam_width;
+  std::optional<int64_t> node_budget;
+  std::optional<double> time_budget_ms;
+};
+
+}  // namespace densik::wire
