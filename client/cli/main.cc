@@ -111,12 +111,6 @@ struct SolveArgs {
   std::optional<double> time_budget_ms;
 };
 
-// "CONVERGED" from VERDICT_CONVERGED.
-std::string VerdictText(densik::v1::Verdict verdict) {
-  const std::string name = densik::v1::Verdict_Name(verdict);
-  return name.rfind("VERDICT_", 0) == 0 ? name.substr(8) : name;
-}
-
 int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::optional<densik::OccupancyGrid> grid;
   try {
@@ -176,7 +170,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
     json out = {{"status", "OK"},
                 {"target", PoseJson(target)},
                 {"outcome", densik::OutcomeName(result.outcome)},
-                {"verdict", VerdictText(result.verdict)},
+                {"verdict", densik::wire::VerdictName(result.verdict)},
                 {"search_nodes", result.search_nodes},
                 {"converged", s.converged},
                 {"collision_free", s.collision_free},
@@ -201,7 +195,8 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
                   ? "collision-free"
                   : ("module " + std::to_string(s.first_colliding_module) + " collides").c_str());
   std::printf("verdict     %s (%lld partial chains searched after the greedy pass)\n",
-              VerdictText(result.verdict).c_str(), static_cast<long long>(result.search_nodes));
+              densik::wire::VerdictName(result.verdict),
+              static_cast<long long>(result.search_nodes));
   std::cout << "end pose    " << PoseText(s.end_effector) << "\n";
   std::cout << "states     ";
   for (int state : s.states) std::cout << " " << state;

@@ -27,6 +27,7 @@
 #include "densik/wire/enums.h"
 #include "densik/wire/geometry.h"
 #include "densik/wire/option_names.h"
+#include "densik/wire/response.h"
 #include "tls_flags.h"
 
 namespace {
@@ -53,21 +54,15 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 bool SameAsCore(const v1::SolveResponse& r, const densik::Solution& s) {
-  if (r.states_size() != static_cast<int>(s.states.size()) ||
-      r.frames_size() != 3 * static_cast<int>(s.frames.size())) {
-    return false;
-  }
-  for (size_t k = 0; k < s.states.size(); ++k) {
-    const int i = static_cast<int>(k);
-    if (r.states(i) != s.states[k] || r.frames(3 * i) != s.frames[k].x() ||
-        r.frames(3 * i + 1) != s.frames[k].y() || r.frames(3 * i + 2) != s.frames[k].theta()) {
-      return false;
-    }
-  }
-  return r.error() == s.error && r.collision_free() == s.collision_free &&
-         r.converged() == s.converged && r.end_effector().x() == s.end_effector.x() &&
-         r.end_effector().y() == s.end_effector.y() &&
-         r.end_effector().theta() == s.end_effector.theta();
+  densik::Solution got;
+  densik::wire::FromResponse(r, &got);
+  auto same_pose = [](const densik::Pose2& a, const densik::Pose2& b) {
+    return a.x() == b.x() && a.y() == b.y() && a.theta() == b.theta();
+  };
+  return got.states == s.states && got.frames.size() == s.frames.size() &&
+         std::equal(got.frames.begin(), got.frames.end(), s.frames.begin(), same_pose) &&
+         got.error == s.error && got.collision_free == s.collision_free &&
+         got.converged == s.converged && same_pose(got.end_effector, s.end_effector);
 }
 
 std::unique_ptr<grpc::ClientContext> Context(double seconds) {

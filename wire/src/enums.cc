@@ -25,6 +25,10 @@ const EnumTable<Verdict, v1::Verdict> kVerdicts = {{Verdict::kConverged, v1::VER
                                                    {Verdict::kNotFound, v1::VERDICT_NOT_FOUND},
                                                    {Verdict::kUnreachable, v1::VERDICT_UNREACHABLE},
                                                    {Verdict::kBlocked, v1::VERDICT_BLOCKED}};
+const EnumTable<v1::Verdict, const char*> kVerdictNames = {{v1::VERDICT_CONVERGED, "CONVERGED"},
+                                                           {v1::VERDICT_NOT_FOUND, "NOT_FOUND"},
+                                                           {v1::VERDICT_UNREACHABLE, "UNREACHABLE"},
+                                                           {v1::VERDICT_BLOCKED, "BLOCKED"}};
 const EnumTable<v1::Outcome, const char*> kOutcomeNames = {
     {v1::OUTCOME_CONVERGED, "CONVERGED"},
     {v1::OUTCOME_NOT_CONVERGED, "NOT_CONVERGED"},
@@ -77,6 +81,10 @@ bool IsKnown(v1::SearchMode mode) {
 }
 
 v1::Verdict ToWire(Verdict verdict) { return WireOf(kVerdicts, verdict, v1::VERDICT_UNSPECIFIED); }
+
+const char* VerdictName(v1::Verdict verdict) {
+  return WireOf(kVerdictNames, verdict, static_cast<const char*>("UNSPECIFIED"));
+}
 
 const char* OutcomeName(v1::Outcome outcome) {
   return WireOf(kOutcomeNames, outcome, static_cast<const char*>("UNSPECIFIED"));

@@ -33,6 +33,10 @@ bool IsKnown(v1::SearchMode mode);
 /// The wire value of a verdict (VERDICT_UNSPECIFIED for a value outside the enum).
 v1::Verdict ToWire(Verdict verdict);
 
+/// The name of a verdict ("CONVERGED", "NOT_FOUND", "UNREACHABLE", "BLOCKED"; "UNSPECIFIED"
+/// for any other value).
+const char* VerdictName(v1::Verdict verdict);
+
 /// The name of an outcome ("CONVERGED", "NOT_CONVERGED", "COLLISION", "UNREACHABLE";
 /// "UNSPECIFIED" for any other value).
 const char* OutcomeName(v1::Outcome outcome);
