@@ -1,5 +1,5 @@
 // Google Benchmark of a Solve's way over the wire, without the transport. Answers: the server
-// fills a SolveResponse from a solution (server/convert.h), serializes it, the client parses it
+// fills a SolveResponse from a solution (wire/response.h), serializes it, the client parses it
 // into an arena message and converts it back (densik::ToSolveResult); once per answer and for
 // a SolveBatch of 1000. Solutions: the greedy ABC pass on the paper benchmark's map_1000.
 // Requests: the server parses a request by map_id and validates it into a query

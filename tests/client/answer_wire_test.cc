@@ -1,7 +1,7 @@
-// A Solve answer on the wire: the server's conversion (server/convert.h) and the client's
+// A Solve answer on the wire: the server's conversion (densik/wire/response.h) and the client's
 // (densik::ToSolveResult) give back every figure of the solution exactly, the frames travel
 // packed in field 12, and a malformed frames field cannot make the client read past its end.
-// The other way, the poses and grids a client sends (densik/v1/wire_geometry.h) arrive as the
+// The other way, the poses and grids a client sends (densik/wire/geometry.h) arrive as the
 // server reads them (ToPose, ToGrid) unchanged.
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // use of the process goes through densik's library entry point named by argv[1]. If that entry
 // point let OpenSSL register its atexit clean-up, the exit handlers free the locks the thread
 // takes: under TSan the process dies with SIGSEGV in CRYPTO_THREAD_read_lock (exit code 66),
-// every run on this machine; see client/src/openssl_init.h.
+// every run on this machine; see wire/include/densik/wire/openssl_init.h.
 #include <openssl/evp.h>
 #include <openssl/rand.h>
 

@@ -1,6 +1,6 @@
 // Each OpenSSL entry point of densik's libraries initializes OpenSSL without its atexit
 // clean-up, so that gRPC threads that still use OpenSSL while main returns find its locks
-// intact (client/src/openssl_init.h). The probe returns from main while a thread of its own
+// intact (densik/wire/openssl_init.h). The probe returns from main while a thread of its own
 // uses OpenSSL; with the clean-up registered, TSan's build (scripts/test.sh stage 3) sees it
 // die every run. The other builds run the same checks, with less chance of catching a crash.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // libFuzzer target: a PutObstacleMapRequest from arbitrary bytes, then Engine::PutObstacleMap
 // (validation, conversion, digest, LRU registry bounded in bytes). An accepted map must get the
-// id the client library computes for the same grid (client/map_digest), be present on a second
+// id the client library computes for the same grid (densik/wire/digest.h), be present on a second
 // put, and solve by that id with a verdict equal to the exact test.
 #include <cstddef>
 #include <cstdint>
