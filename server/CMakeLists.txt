@@ -8,7 +8,6 @@ find_package(fmt CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_library(densik_service
-  convert.cc
   density_cache.cc
   engine.cc
   health.cc
@@ -16,7 +15,6 @@ add_library(densik_service
   metrics.cc
   server.cc
   service.cc
-  sha256.cc
   thread_pool.cc
   tls.cc
 )
@@ -24,7 +22,7 @@ add_library(densik::service ALIAS densik_service)
 target_include_directories(densik_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(densik_service PUBLIC DENSIK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(densik_service
-  PUBLIC densik::core densik::proto gRPC::grpc++ fmt::fmt prometheus-cpp::core
+  PUBLIC densik::core densik::proto densik::wire gRPC::grpc++ fmt::fmt prometheus-cpp::core
   PRIVATE gRPC::grpc++_reflection OpenSSL::Crypto prometheus-cpp::pull spdlog::spdlog
           Threads::Threads)
 

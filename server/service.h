@@ -14,8 +14,8 @@
 #include <chrono>
 #include <string>
 
-#include "densik/v1/arena_options.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
+#include "densik/wire/arena_options.h"
 #include "engine.h"
 
 namespace densik::server {

@@ -24,8 +24,9 @@
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
 #include "densik/viz/arm_figure.h"
+#include "densik/wire/geometry.h"
+#include "densik/wire/option_names.h"
 #include "grid_source.h"
-#include "option_names.h"
 #include "tls_flags.h"
 
 namespace {
@@ -111,12 +112,6 @@ struct SolveArgs {
   std::optional<double> time_budget_ms;
 };
 
-// "CONVERGED" from VERDICT_CONVERGED.
-std::string VerdictText(densik::v1::Verdict verdict) {
-  const std::string name = densik::v1::Verdict_Name(verdict);
-  return name.rfind("VERDICT_", 0) == 0 ? name.substr(8) : name;
-}
-
 // The arm over the map. The base pose comes from the model: one more call, only when a figure
 // is wanted.
 bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveArgs& a,
@@ -125,8 +120,7 @@ bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveA
   densik::Pose2 base;
   const densik::ManipulatorResult model = client.GetManipulator(a.manipulator, DeadlineOf(g));
   if (model.ok()) {
-    const auto& b = model.manipulator.base();
-    base = densik::Pose2(b.x(), b.y(), b.theta());
+    base = densik::wire::FromWire(model.manipulator.base());
   }
   const densik::Solution& s = result.solution;
   const densik::viz::ArmFigure figure{
@@ -156,11 +150,11 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   }
   densik::SolveSettings settings;
   settings.manipulator = a.manipulator;
-  settings.avoidance = densik::tools::AvoidanceFromName(a.avoidance);
+  settings.avoidance = densik::wire::AvoidanceFromName(a.avoidance);
   settings.tolerance = a.tolerance;
   settings.outside_occupied = a.outside_occupied;
-  settings.preset = densik::tools::SearchPresetFromName(a.preset);
-  settings.search_mode = densik::tools::SearchModeFromName(a.mode);
+  settings.preset = densik::wire::SearchPresetFromName(a.preset);
+  settings.search_mode = densik::wire::SearchModeFromName(a.mode);
   settings.beam_width = a.beam_width;
   settings.node_budget = a.node_budget;
   settings.time_budget_ms = a.time_budget_ms;
@@ -186,7 +180,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
     json out = {{"status", "OK"},
                 {"target", PoseJson(target)},
                 {"outcome", densik::OutcomeName(result.outcome)},
-                {"verdict", VerdictText(result.verdict)},
+                {"verdict", densik::wire::VerdictName(result.verdict)},
                 {"search_nodes", result.search_nodes},
                 {"converged", s.converged},
                 {"collision_free", s.collision_free},
@@ -211,7 +205,8 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
                   ? "collision-free"
                   : ("module " + std::to_string(s.first_colliding_module) + " collides").c_str());
   std::printf("verdict     %s (%lld partial chains searched after the greedy pass)\n",
-              VerdictText(result.verdict).c_str(), static_cast<long long>(result.search_nodes));
+              densik::wire::VerdictName(result.verdict),
+              static_cast<long long>(result.search_nodes));
   std::cout << "end pose    " << PoseText(s.end_effector) << "\n";
   std::cout << "states     ";
   for (int state : s.states) std::cout << " " << state;
@@ -354,7 +349,7 @@ void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
                       "send the grid with the request instead of by map_id");
   solve_cmd->add_option("--avoidance", solve.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
+      ->check(CLI::IsMember(densik::wire::AvoidanceNames()));
   solve_cmd->add_option("--tolerance", solve.tolerance, "convergence tolerance (eq. 15)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -365,12 +360,12 @@ void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
   solve_cmd
       ->add_option("--preset", solve.preset,
                    "search preset: fast, balanced or exact (default: the server's)")
-      ->check(CLI::IsMember(densik::tools::SearchPresetNames()));
+      ->check(CLI::IsMember(densik::wire::SearchPresetNames()));
   solve_cmd
       ->add_option("--mode", solve.mode,
                    "search mode: greedy, depth-first or beam (default: "
                    "the preset's)")
-      ->check(CLI::IsMember(densik::tools::SearchModeNames()));
+      ->check(CLI::IsMember(densik::wire::SearchModeNames()));
   solve_cmd->add_option("--beam-width", solve.beam_width, "beam mode: chains kept per module")
       ->check(CLI::PositiveNumber);
   solve_cmd

@@ -17,9 +17,9 @@
 #include "config.h"
 #include "densik/client.h"
 #include "densik/map_io.h"
+#include "densik/wire/option_names.h"
 #include "grid_source.h"
 #include "measure.h"
-#include "option_names.h"
 #include "report.h"
 #include "tls_flags.h"
 #include "workload.h"
@@ -77,13 +77,13 @@ void AddFlags(CLI::App& app, Config& config) {
                  "or server (the server's default)")
       ->capture_default_str()
       ->check(CLI::IsMember([] {
-        std::vector<std::string> names = densik::tools::SearchPresetNames();
+        std::vector<std::string> names = densik::wire::SearchPresetNames();
         names.push_back("server");
         return names;
       }()));
   app.add_option("--avoidance", config.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
-      ->check(CLI::IsMember(densik::tools::AvoidanceNames()));
+      ->check(CLI::IsMember(densik::wire::AvoidanceNames()));
   app.add_option("--timeout", config.timeout_s, "deadline of each call, seconds")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -135,8 +135,8 @@ void SetUpWorkload(const Config& config, const densik::tools::TlsFlags& tls, Wor
   }
   w.batch_size = config.batch_size;
   w.timeout = std::chrono::duration<double>(config.timeout_s);
-  w.settings.avoidance = densik::tools::AvoidanceFromName(config.avoidance);
-  w.settings.preset = densik::tools::SearchPresetFromName(config.preset);
+  w.settings.avoidance = densik::wire::AvoidanceFromName(config.avoidance);
+  w.settings.preset = densik::wire::SearchPresetFromName(config.preset);
   grid = LoadGrid(config);
   w.targets = config.targets_file.empty() ? densik::tools::PaperTargets()
                                           : densik::LoadTargetsCsv(config.targets_file);

@@ -3,7 +3,7 @@
 // use of the process goes through densik's library entry point named by argv[1]. If that entry
 // point let OpenSSL register its atexit clean-up, the exit handlers free the locks the thread
 // takes: under TSan the process dies with SIGSEGV in CRYPTO_THREAD_read_lock (exit code 66),
-// every run on this machine; see client/src/openssl_init.h.
+// every run on this machine; see wire/include/densik/wire/openssl_init.h.
 #include <openssl/evp.h>
 #include <openssl/rand.h>
 
@@ -14,7 +14,7 @@
 
 #include "densik/client.h"
 #include "densik/map_digest.h"
-#include "sha256.h"
+#include "densik/wire/digest.h"
 #include "tls.h"
 
 namespace {
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   } else if (entry == "server-credentials") {
     densik::server::MakeServerCredentials(densik::server::TlsConfig{});
   } else if (entry == "server-sha256") {
-    densik::server::Sha256 sha;
+    densik::wire::Sha256 sha;
   } else {
     std::fprintf(stderr,
                  "usage: %s map-digest|channel-credentials|server-credentials|server-sha256\n",
