@@ -52,6 +52,163 @@ bool SameTransforms(const Module& a, const Module& b) {
   return true;
 }
 
+// Scratch space reused across solves on this thread (no allocation on the hot path).
+struct Scratch {
+  std::vector<Pose2> relative;
+  std::vector<double> densities;
+  std::vector<int> order;
+  std::vector<std::pair<double, int>> by_error;
+};
+
+Scratch& ThreadScratch(size_t max_states) {
+  thread_local Scratch scratch;
+  if (scratch.order.size() < max_states) {
+    scratch.relative.resize(max_states);
+    scratch.densities.resize(max_states);
+    scratch.order.resize(max_states);
+    scratch.by_error.reserve(max_states);
+  }
+  return scratch;
+}
+
+// @throws std::invalid_argument as Solver::Solve documents.
+void ValidateSolveInputs(const Pose2& target, const ObstacleField* obstacles,
+                         const SolveOptions& options, const Manipulator& manipulator) {
+  if (!std::isfinite(target.x()) || !std::isfinite(target.y()) || !std::isfinite(target.theta())) {
+    throw std::invalid_argument("solve: target must be finite");
+  }
+  if (!(options.tolerance >= 0.0)) throw std::invalid_argument("solve: tolerance must be >= 0");
+  for (const double w : {options.weights.a, options.weights.b, options.weights.c}) {
+    if (!(w >= 0.0) || !std::isfinite(w)) {
+      throw std::invalid_argument("solve: sector weights must be finite and >= 0");
+    }
+  }
+  if (!(options.length_scale_squared >= 0.0) || !std::isfinite(options.length_scale_squared)) {
+    throw std::invalid_argument("solve: length_scale_squared must be finite and >= 0");
+  }
+  if (obstacles != nullptr && obstacles->num_modules() != manipulator.num_modules()) {
+    throw std::invalid_argument("solve: obstacle field was prepared for another manipulator");
+  }
+}
+
+// The candidate states of one module before the last, in scratch space. Raw pointers: the
+// compiler cannot prove that stores through vectors leave their own bookkeeping alone, and
+// would reload it on every access.
+struct Candidates {
+  Pose2* relative;  // the target seen from each state's distal frame
+  double* density;  // rho of the modules after this one at relative[s]
+  int* order;       // the states in the order they are scored
+  size_t count;
+};
+
+// Fills the relative targets and their densities, in state order. The target is seen from the
+// module's proximal frame, then from each candidate's distal frame:
+// T_s^-1 (F^-1 H_d) = (F T_s)^-1 H_d, without forming F T_s for every candidate.
+void LookUpCandidates(const DensityFunction& rest, const Pose2* transforms,
+                      const Pose2& local_target, Candidates& c) {
+  for (size_t s = 0; s < c.count; ++s) {
+    c.relative[s] = transforms[s].Between(local_target);
+    c.order[s] = static_cast<int>(s);
+  }
+  // One batched lookup: the density reads of all candidates overlap.
+  rest.Lookup(std::span<const Pose2>(c.relative, c.count), std::span<double>(c.density, c.count));
+}
+
+// Candidates in order of density, so that scoring may stop early (see BestState). Insertion
+// sort: a handful of states, stable (ties keep the lower index first), no allocation.
+void SortByDensity(Candidates& c) {
+  for (size_t k = 1; k < c.count; ++k) {
+    const int s = c.order[k];
+    size_t j = k;
+    for (; j > 0 && c.density[c.order[j - 1]] < c.density[s]; --j) c.order[j] = c.order[j - 1];
+    c.order[j] = s;
+  }
+}
+
+// What scoring a module's candidates needs beyond the candidates themselves.
+struct ScoringContext {
+  const ObstacleField* obstacles;
+  Avoidance avoidance;
+  const SectorWeights& weights;
+  double max_factor;  // no obstacle factor exceeds this (MaxObstacleFactor)
+};
+
+// Candidate state s of module i, whose proximal frame is `frame`, on every key of the choice.
+Candidate Score(const ScoringContext& ctx, int i, int s, const Pose2& frame, double density,
+                const Pose2& local_target, const Pose2& transform) {
+  double strength = 0.0;
+  if (ctx.avoidance != Avoidance::kNone) {
+    strength = ObstacleStrength(ctx.obstacles->Count(i, s, frame, ctx.avoidance), ctx.weights,
+                                ctx.avoidance);
+  }
+  // Distance of the candidate's distal end to the target, measured in the proximal frame
+  // (rigid motions keep distances).
+  const double dx = local_target.x() - transform.x();
+  const double dy = local_target.y() - transform.y();
+  return Candidate{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
+}
+
+// The state module i takes (eq. 13). Since score = K_o * rho <= max_factor * rho, once a
+// candidate's bound falls below the best score no later one in order of density can win, and
+// their sectors are never counted: the answer is that of scoring every candidate, for less
+// work. Without avoidance every factor is 1 and the first candidate already wins but for ties,
+// so the order only matters with obstacles.
+int BestState(const ScoringContext& ctx, int i, const Pose2& frame, const Pose2* transforms,
+              const Pose2& local_target, const Candidates& c) {
+  int best_state = -1;
+  Candidate best{0.0, 0.0, 0.0};
+  for (size_t k = 0; k < c.count; ++k) {
+    const int s = c.order[k];
+    const double density = c.density[s];
+    if (best_state >= 0 && ctx.max_factor * density < best.score) {
+      if (ctx.avoidance != Avoidance::kNone) break;  // sorted: no later candidate can win
+      continue;
+    }
+    const Candidate candidate = Score(ctx, i, s, frame, density, local_target, transforms[s]);
+    // Equal on every key: the lower state index wins.
+    if (best_state < 0 || candidate.BetterThan(best) ||
+        (!best.BetterThan(candidate) && s < best_state)) {
+      best = candidate;
+      best_state = s;
+    }
+  }
+  return best_state;
+}
+
+// The last module's choice and whether its body is collision-free.
+struct LastChoice {
+  int state;
+  bool collision_free;
+};
+
+// The least error among states whose body is collision-free, or the least error when none is.
+// States are tried in order of error so that the (costlier) exact body test usually runs once
+// or twice.
+LastChoice ChooseLastState(int module, const Pose2& frame, const Pose2* transforms, int num_states,
+                           const Pose2& target, const ObstacleField* obstacles,
+                           double length_scale_squared,
+                           std::vector<std::pair<double, int>>& by_error) {
+  by_error.clear();
+  for (int s = 0; s < num_states; ++s) {
+    const Pose2 end = frame * transforms[s];
+    by_error.emplace_back(PoseError(end, target, length_scale_squared), s);
+  }
+  std::sort(by_error.begin(), by_error.end());  // ties: the lower state index first
+  if (obstacles == nullptr) return {by_error.front().second, true};
+  for (const auto& [error, s] : by_error) {
+    if (!obstacles->BodyCollides(module, s, frame)) return {s, true};
+  }
+  return {by_error.front().second, false};
+}
+
+// The fields that follow from the states, the frames and the first colliding module.
+void Conclude(const Pose2& target, const SolveOptions& options, Solution& solution) {
+  solution.end_effector = solution.frames.back();
+  solution.error = PoseError(solution.end_effector, target, options.length_scale_squared);
+  solution.collision_free = solution.first_colliding_module < 0;
+  solution.converged = solution.collision_free && solution.error <= options.tolerance;
+}
+
 }  // namespace
 
 Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities)
@@ -89,107 +246,31 @@ Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities
 Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
                        const SolveOptions& options) const {
   const auto start = std::chrono::steady_clock::now();
-  if (!std::isfinite(target.x()) || !std::isfinite(target.y()) || !std::isfinite(target.theta())) {
-    throw std::invalid_argument("solve: target must be finite");
-  }
-  if (!(options.tolerance >= 0.0)) throw std::invalid_argument("solve: tolerance must be >= 0");
-  for (const double w : {options.weights.a, options.weights.b, options.weights.c}) {
-    if (!(w >= 0.0) || !std::isfinite(w)) {
-      throw std::invalid_argument("solve: sector weights must be finite and >= 0");
-    }
-  }
-  if (!(options.length_scale_squared >= 0.0) || !std::isfinite(options.length_scale_squared)) {
-    throw std::invalid_argument("solve: length_scale_squared must be finite and >= 0");
-  }
+  ValidateSolveInputs(target, obstacles, options, manipulator_);
   const int p = manipulator_.num_modules();
-  if (obstacles != nullptr && obstacles->num_modules() != p) {
-    throw std::invalid_argument("solve: obstacle field was prepared for another manipulator");
-  }
   const Avoidance avoidance = obstacles != nullptr ? options.avoidance : Avoidance::kNone;
 
   Solution solution;
   solution.states.resize(static_cast<size_t>(p));
   solution.frames.resize(static_cast<size_t>(p));
   Pose2 frame = manipulator_.base();
-
-  // Scratch space reused across solves on this thread (no allocation on the hot path).
-  struct Scratch {
-    std::vector<Pose2> relative;
-    std::vector<double> densities;
-    std::vector<int> order;
-    std::vector<std::pair<double, int>> by_error;
+  Scratch& scratch = ThreadScratch(max_states_);
+  // No obstacle factor exceeds max_factor: counts are whole numbers, so a positive strength is
+  // at least the smallest positive weight in use.
+  const ScoringContext scoring{obstacles, avoidance, options.weights,
+                               MaxObstacleFactor(options.weights, avoidance)};
+  auto transforms_of = [this](int i) {
+    return &transforms_[transform_row_[static_cast<size_t>(i)] * max_states_];
   };
-  thread_local Scratch scratch;
-  if (scratch.order.size() < max_states_) {
-    scratch.relative.resize(max_states_);
-    scratch.densities.resize(max_states_);
-    scratch.order.resize(max_states_);
-    scratch.by_error.reserve(max_states_);
-  }
-
-  // No obstacle factor exceeds this: counts are whole numbers, so a positive strength is at
-  // least the smallest positive weight in use.
-  const double max_factor = MaxObstacleFactor(options.weights, avoidance);
 
   for (int i = 0; i + 1 < p; ++i) {
-    const size_t num_states = num_states_[static_cast<size_t>(i)];
-    // Raw pointers: the compiler cannot prove that stores through the vectors leave their
-    // own bookkeeping alone, and would reload it on every access.
-    Pose2* const relative = scratch.relative.data();
-    double* const densities = scratch.densities.data();
-    int* const order = scratch.order.data();
-    const Pose2* const transforms =
-        &transforms_[transform_row_[static_cast<size_t>(i)] * max_states_];
-    // The target seen from the module's proximal frame, then from each candidate's distal
-    // frame: T_s^-1 (F^-1 H_d) = (F T_s)^-1 H_d, without forming F T_s for every candidate.
+    const Pose2* const transforms = transforms_of(i);
     const Pose2 local_target = frame.Between(target);
-    for (size_t s = 0; s < num_states; ++s) {
-      relative[s] = transforms[s].Between(local_target);
-      order[s] = static_cast<int>(s);
-    }
-    // One batched lookup: the density reads of all candidates overlap.
-    densities_.AfterModule(i).Lookup(std::span<const Pose2>(relative, num_states),
-                                     std::span<double>(densities, num_states));
-
-    // Candidates in order of density. Since score = K_o * rho <= max_factor * rho, once a
-    // candidate's bound falls below the best score no later one can win, and their sectors
-    // are never counted: the answer is that of scoring every candidate, for less work.
-    // Insertion sort: a handful of states, stable (ties keep the lower index first), no
-    // allocation. Without avoidance every factor is 1 and the first candidate already wins
-    // but for ties, so the order only matters with obstacles.
-    if (avoidance != Avoidance::kNone) {
-      for (size_t k = 1; k < num_states; ++k) {
-        const int s = order[k];
-        size_t j = k;
-        for (; j > 0 && densities[order[j - 1]] < densities[s]; --j) order[j] = order[j - 1];
-        order[j] = s;
-      }
-    }
-    int best_state = -1;
-    Candidate best{0.0, 0.0, 0.0};
-    for (size_t k = 0; k < num_states; ++k) {
-      const int s = order[k];
-      const double density = densities[s];
-      if (best_state >= 0 && max_factor * density < best.score) {
-        if (avoidance != Avoidance::kNone) break;  // sorted: no later candidate can win
-        continue;
-      }
-      double strength = 0.0;
-      if (avoidance != Avoidance::kNone) {
-        strength =
-            ObstacleStrength(obstacles->Count(i, s, frame, avoidance), options.weights, avoidance);
-      }
-      // Distance of the candidate's distal end to the target, measured in the proximal frame
-      // (rigid motions keep distances).
-      const double dx = local_target.x() - transforms[s].x();
-      const double dy = local_target.y() - transforms[s].y();
-      const Candidate c{ObstacleFactor(strength) * density, strength, dx * dx + dy * dy};
-      // Equal on every key: the lower state index wins.
-      if (best_state < 0 || c.BetterThan(best) || (!best.BetterThan(c) && s < best_state)) {
-        best = c;
-        best_state = s;
-      }
-    }
+    Candidates candidates{scratch.relative.data(), scratch.densities.data(), scratch.order.data(),
+                          num_states_[static_cast<size_t>(i)]};
+    LookUpCandidates(densities_.AfterModule(i), transforms, local_target, candidates);
+    if (avoidance != Avoidance::kNone) SortByDensity(candidates);
+    const int best_state = BestState(scoring, i, frame, transforms, local_target, candidates);
     solution.states[static_cast<size_t>(i)] = best_state;
     // The verdict on the chosen body, here rather than after the pass: its sector data and
     // the map around it were just read, and nothing below waits for the answer, so the test
@@ -202,41 +283,16 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
     frame = solution.frames[static_cast<size_t>(i)];
   }
 
-  // The last module: the least error among states whose body is collision-free, or the least
-  // error when none is. States are tried in order of error so that the (costlier) exact body
-  // test usually runs once or twice.
-  bool last_free = true;
-  {
-    const int num_states = static_cast<int>(num_states_[static_cast<size_t>(p - 1)]);
-    const Pose2* const transforms =
-        &transforms_[transform_row_[static_cast<size_t>(p - 1)] * max_states_];
-    std::vector<std::pair<double, int>>& by_error = scratch.by_error;
-    by_error.clear();
-    for (int s = 0; s < num_states; ++s) {
-      const Pose2 end = frame * transforms[s];
-      by_error.emplace_back(PoseError(end, target, options.length_scale_squared), s);
-    }
-    std::sort(by_error.begin(), by_error.end());  // ties: the lower state index first
-    int chosen = by_error.front().second;
-    if (obstacles != nullptr) {
-      last_free = false;
-      for (const auto& [error, s] : by_error) {
-        if (!obstacles->BodyCollides(p - 1, s, frame)) {
-          chosen = s;
-          last_free = true;
-          break;
-        }
-      }
-    }
-    solution.states[static_cast<size_t>(p - 1)] = chosen;
-    solution.frames[static_cast<size_t>(p - 1)] = frame * transforms[chosen];
-    solution.error = PoseError(solution.frames.back(), target, options.length_scale_squared);
+  const Pose2* const last_transforms = transforms_of(p - 1);
+  const LastChoice last = ChooseLastState(
+      p - 1, frame, last_transforms, static_cast<int>(num_states_[static_cast<size_t>(p - 1)]),
+      target, obstacles, options.length_scale_squared, scratch.by_error);
+  solution.states[static_cast<size_t>(p - 1)] = last.state;
+  solution.frames[static_cast<size_t>(p - 1)] = frame * last_transforms[last.state];
+  if (solution.first_colliding_module < 0 && !last.collision_free) {
+    solution.first_colliding_module = p - 1;
   }
-
-  solution.end_effector = solution.frames.back();
-  if (solution.first_colliding_module < 0 && !last_free) solution.first_colliding_module = p - 1;
-  solution.collision_free = solution.first_colliding_module < 0;
-  solution.converged = solution.collision_free && solution.error <= options.tolerance;
+  Conclude(target, options, solution);
   solution.solve_time = std::chrono::steady_clock::now() - start;
   return solution;
 }
