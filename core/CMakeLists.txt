@@ -3,7 +3,8 @@ add_library(densik_core
   src/module.cc
   src/manipulator.cc
   src/large_pages.cc
-  src/density.cc
+  src/density_function.cc
+  src/section_densities.cc
   src/obstacle_map.cc
   src/map_io.cc
   src/collision.cc

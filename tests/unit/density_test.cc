@@ -31,8 +31,8 @@ using test::kPi;
 constexpr int kBins = 60;
 constexpr double kCell = 0.1;
 constexpr double kBinWidth = 2.0 * kPi / kBins;
-// Relative precision of a stored cell value: density.h stores 16-bit codes with 10 mantissa
-// bits, "a relative precision of 2^-11".
+// Relative precision of a stored cell value: density_function.h stores 16-bit codes with 10
+// mantissa bits, "a relative precision of 2^-11".
 constexpr double kStorage = 0x1p-11;
 // Pooling block edge in cells for the total-variation comparison: 5 cells = 0.5 length units.
 constexpr int kPool = 5;

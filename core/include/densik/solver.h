@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "densik/density.h"
+#include "densik/section_densities.h"
 #include "densik/manipulator.h"
 #include "densik/se2.h"
 #include "densik/sectors.h"
