@@ -261,10 +261,8 @@ class Builder {
   std::stop_token stop_;
 };
 
-}  // namespace
-
-ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOptions& options,
-                             std::stop_token stop) {
+// @throws std::invalid_argument as ReachTable::Build documents.
+void ValidateOptions(const ReachTableOptions& options) {
   if (!(options.cell_size > 0.0) || !std::isfinite(options.cell_size)) {
     throw std::invalid_argument("reach table: cell_size must be positive and finite");
   }
@@ -280,12 +278,42 @@ ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOpt
   if (options.max_enumerated_configurations < 1) {
     throw std::invalid_argument("reach table: max_enumerated_configurations must be >= 1");
   }
+}
+
+// suffix_reach[i]: the reach of modules i..P-1 (0 for i = P).
+std::vector<double> SuffixReach(const Manipulator& manipulator) {
   const int p = manipulator.num_modules();
   std::vector<double> suffix_reach(static_cast<size_t>(p + 1), 0.0);
   for (int i = p - 1; i >= 0; --i) {
     suffix_reach[static_cast<size_t>(i)] =
         suffix_reach[static_cast<size_t>(i + 1)] + manipulator.module(i).Reach();
   }
+  return suffix_reach;
+}
+
+// The first module of the longest tail section with at most `max_configurations`
+// configurations (P when not even the last module alone fits), and its number of
+// configurations.
+std::pair<int, int64_t> FirstModuleWithin(const Manipulator& manipulator,
+                                          int64_t max_configurations) {
+  int first = manipulator.num_modules();
+  int64_t configurations = 1;
+  for (int i = first - 1; i >= 0; --i) {
+    const int64_t states = static_cast<int64_t>(manipulator.module(i).states.size());
+    if (configurations > max_configurations / states) break;
+    configurations *= states;
+    first = i;
+  }
+  return {first, configurations};
+}
+
+}  // namespace
+
+ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOptions& options,
+                             std::stop_token stop) {
+  ValidateOptions(options);
+  const int p = manipulator.num_modules();
+  const std::vector<double> suffix_reach = SuffixReach(manipulator);
   const double largest = suffix_reach[0] + options.tolerance;
   if (largest * (1.0 / options.cell_size) > 20000.0) {
     throw std::invalid_argument("reach table: the manipulator spans too many cells of this size");
@@ -301,14 +329,8 @@ ReachTable ReachTable::Build(const Manipulator& manipulator, const ReachTableOpt
   table.levels_.resize(static_cast<size_t>(p + 1));
 
   // Sections short enough are enumerated exactly; the rest are composed one module at a time.
-  table.first_enumerated_ = p;
-  int64_t configurations = 1;
-  for (int i = p - 1; i >= 0; --i) {
-    const int64_t states = static_cast<int64_t>(manipulator.module(i).states.size());
-    if (configurations > options.max_enumerated_configurations / states) break;
-    configurations *= states;
-    table.first_enumerated_ = i;
-  }
+  table.first_enumerated_ =
+      FirstModuleWithin(manipulator, options.max_enumerated_configurations).first;
 
   ThrowIfStopped(stop);
   const Builder builder(manipulator, options, table.bins_, whole_shifts, stop);
@@ -336,14 +358,9 @@ void ReachTable::BuildIndex(const Manipulator& manipulator, const std::stop_toke
   const int p = manipulator.num_modules();
   SuffixIndex& index = index_;
   index = SuffixIndex{};
-  index.first = p;
-  int64_t configurations = 1;
-  for (int i = p - 1; i >= 0 && options_.max_indexed_configurations > 0; --i) {
-    const int64_t states = static_cast<int64_t>(manipulator.module(i).states.size());
-    if (configurations > options_.max_indexed_configurations / states) break;
-    configurations *= states;
-    index.first = i;
-  }
+  const auto [first, configurations] =
+      FirstModuleWithin(manipulator, options_.max_indexed_configurations);
+  index.first = first;
   if (index.first == p) return;
   double reach = 0.0;
   for (int i = index.first; i < p; ++i) {

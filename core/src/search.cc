@@ -86,6 +86,29 @@ void SortChildren(Child* children, int count) {
   }
 }
 
+// @throws std::invalid_argument as Searcher::Search documents.
+void ValidateSearchOptions(const SearchOptions& options) {
+  if (options.beam_width < 1) throw std::invalid_argument("search: beam_width must be >= 1");
+  if (options.node_budget < 0) throw std::invalid_argument("search: node_budget must be >= 0");
+  if (options.time_budget.count() < 0) {
+    throw std::invalid_argument("search: time_budget must be >= 0");
+  }
+}
+
+// The solution of a configuration the search found: every body was tested on the way.
+Solution FoundSolution(const Manipulator& manipulator, const std::vector<int>& states,
+                       const Pose2& target, const SolveOptions& options) {
+  Solution s;
+  s.states = states;
+  s.frames = manipulator.ForwardKinematics(states);
+  s.end_effector = s.frames.back();
+  s.error = PoseError(s.end_effector, target, options.length_scale_squared);
+  s.collision_free = true;
+  s.first_colliding_module = -1;
+  s.converged = s.error <= options.tolerance;
+  return s;
+}
+
 }  // namespace
 
 // One search: the target, the options and the scratch space of the calling thread.
@@ -171,6 +194,20 @@ class Searcher::Run {
     }
     exhausted_ = true;
     return false;
+  }
+
+  // An exhaustive search in two phases: ordered by score for the first ordered_nodes
+  // expansions, then (when neither found nor proved) over again in state order.
+  bool PhasedDepthFirst(const ObstacleField* obstacles) {
+    const int64_t start_nodes = nodes_;
+    const int64_t budget = options_.node_budget;
+    const int64_t ordered_nodes = options_.ordered_nodes;
+    const bool phased = ordered_nodes > 0 && (budget == 0 || ordered_nodes < budget);
+    if (DepthFirst(obstacles, phased ? ordered_nodes : budget, /*ordered=*/true)) return true;
+    if (!phased || exhausted_ || timed_out_) return false;
+    const int64_t left = budget == 0 ? 0 : budget - (nodes_ - start_nodes);
+    if (budget > 0 && left <= 0) return false;
+    return DepthFirst(obstacles, left, /*ordered=*/false);
   }
 
   // Beam search: true when a converged solution was found (in states_).
@@ -425,11 +462,7 @@ Searcher::Searcher(const Manipulator& manipulator, const SectionDensities& densi
 SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacles,
                               const SearchOptions& options) const {
   const auto start = Clock::now();
-  if (options.beam_width < 1) throw std::invalid_argument("search: beam_width must be >= 1");
-  if (options.node_budget < 0) throw std::invalid_argument("search: node_budget must be >= 0");
-  if (options.time_budget.count() < 0) {
-    throw std::invalid_argument("search: time_budget must be >= 0");
-  }
+  ValidateSearchOptions(options);
   SearchResult result;
   // The greedy pass validates the target and the options.
   result.solution = solver_.Solve(target, obstacles, options.solve);
@@ -446,15 +479,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   run.SetFallback(result.solution);
 
   auto adopt = [&](const std::vector<int>& states) {
-    Solution s;
-    s.states = states;
-    s.frames = manipulator_.ForwardKinematics(states);
-    s.end_effector = s.frames.back();
-    s.error = PoseError(s.end_effector, target, options.solve.length_scale_squared);
-    s.collision_free = true;  // every body was tested on the way
-    s.first_colliding_module = -1;
-    s.converged = s.error <= options.solve.tolerance;
-    result.solution = std::move(s);
+    result.solution = FoundSolution(manipulator_, states, target, options.solve);
   };
 
   bool found = false;
@@ -474,21 +499,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
       break;
   }
 
-  // An exhaustive search in two phases: ordered by score for the first ordered_nodes
-  // expansions, then (when neither found nor proved) over again in state order.
-  auto depth_first = [&](const ObstacleField* field) {
-    const int64_t start_nodes = run.nodes();
-    const bool phased = options.ordered_nodes > 0 &&
-                        (options.node_budget == 0 || options.ordered_nodes < options.node_budget);
-    const int64_t first_budget = phased ? options.ordered_nodes : options.node_budget;
-    if (run.DepthFirst(field, first_budget, /*ordered=*/true)) return true;
-    if (!phased || run.exhausted() || run.timed_out()) return false;
-    const int64_t left =
-        options.node_budget == 0 ? 0 : options.node_budget - (run.nodes() - start_nodes);
-    if (options.node_budget > 0 && left <= 0) return false;
-    return run.DepthFirst(field, left, /*ordered=*/false);
-  };
-  found = depth_first(obstacles);
+  found = run.PhasedDepthFirst(obstacles);
   if (found) {
     adopt(run.states());
     return finish(Verdict::kConverged);
@@ -500,7 +511,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   // No collision-free configuration exists. Whether any reaches the target at all tells the
   // caller to move the obstacles or the target.
   run.StopRecordingFallback();
-  if (depth_first(nullptr)) return finish(Verdict::kBlocked);
+  if (run.PhasedDepthFirst(nullptr)) return finish(Verdict::kBlocked);
   return finish(run.exhausted() ? Verdict::kUnreachable : Verdict::kNotFound);
 }
 
