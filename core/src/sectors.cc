@@ -101,52 +101,64 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
   const int p = manipulator.num_modules();
   data_of_module_.reserve(static_cast<size_t>(p));
   for (int i = 0; i < p; ++i) {
-    ModuleData module;
-    auto append = [&](const std::vector<Eigen::Vector2d>& pts) {
-      for (const Eigen::Vector2d& q : pts) {
-        module.x.push_back(q.x() * inv_resolution_);
-        module.y.push_back(q.y() * inv_resolution_);
-      }
-    };
-    for (const ModuleState& state : manipulator.module(i).states) {
-      StateData data;
-      data.body = state.body;
-      data.points.a = SampleBody(state.body, grid_.resolution());
-      if (i + 1 < p) {
-        for (const ModuleState& next : manipulator.module(i + 1).states) {
-          const Pose2 end1 = state.transform * next.transform;
-          data.points.b.push_back(end1.translation());
-          if (i + 2 < p) {
-            // Module i + 2 in the same state as module i + 1: the points span the arc two
-            // module lengths ahead without the 25-fold cost of every state pair.
-            const auto& after = manipulator.module(i + 2).states;
-            const size_t same = std::min(data.points.b.size() - 1, after.size() - 1);
-            data.points.c.push_back((end1 * after[same].transform).translation());
-          }
-        }
-      }
-      const PointGroup body[] = {{&state.body, 0}};
-      const CellCircle body_circle = BoundingCircle(body, inv_resolution_);
-      data.body_centre = body_circle.centre;
-      data.body_radius_cells = body_circle.radius_cells;
-      SetSectorCircles(data);
-      module.states.push_back(std::move(data));
-    }
-    // Lay out the points state by state, sector by sector (see ModuleData).
-    for (StateData& data : module.states) {
-      data.a_begin = static_cast<uint32_t>(module.x.size());
-      append(data.points.a);
-      data.b_begin = static_cast<uint32_t>(module.x.size());
-      append(data.points.b);
-      data.c_begin = static_cast<uint32_t>(module.x.size());
-      append(data.points.c);
-      data.c_end = static_cast<uint32_t>(module.x.size());
-    }
+    ModuleData module = MakeModuleData(manipulator, i);
     // Equal modules followed by equal modules have equal data (compared value by value).
     const auto same = std::find(module_data_.begin(), module_data_.end(), module);
     data_of_module_.push_back(static_cast<uint32_t>(same - module_data_.begin()));
     if (same == module_data_.end()) module_data_.push_back(std::move(module));
   }
+}
+
+ObstacleField::ModuleData ObstacleField::MakeModuleData(const Manipulator& manipulator,
+                                                        int i) const {
+  ModuleData module;
+  for (const ModuleState& state : manipulator.module(i).states) {
+    module.states.push_back(MakeStateData(manipulator, i, state));
+  }
+  // Lay out the points state by state, sector by sector (see ModuleData).
+  auto append = [&](const std::vector<Eigen::Vector2d>& pts) {
+    for (const Eigen::Vector2d& q : pts) {
+      module.x.push_back(q.x() * inv_resolution_);
+      module.y.push_back(q.y() * inv_resolution_);
+    }
+  };
+  for (StateData& data : module.states) {
+    data.a_begin = static_cast<uint32_t>(module.x.size());
+    append(data.points.a);
+    data.b_begin = static_cast<uint32_t>(module.x.size());
+    append(data.points.b);
+    data.c_begin = static_cast<uint32_t>(module.x.size());
+    append(data.points.c);
+    data.c_end = static_cast<uint32_t>(module.x.size());
+  }
+  return module;
+}
+
+ObstacleField::StateData ObstacleField::MakeStateData(const Manipulator& manipulator, int i,
+                                                      const ModuleState& state) const {
+  const int p = manipulator.num_modules();
+  StateData data;
+  data.body = state.body;
+  data.points.a = SampleBody(state.body, grid_.resolution());
+  if (i + 1 < p) {
+    for (const ModuleState& next : manipulator.module(i + 1).states) {
+      const Pose2 end1 = state.transform * next.transform;
+      data.points.b.push_back(end1.translation());
+      if (i + 2 < p) {
+        // Module i + 2 in the same state as module i + 1: the points span the arc two
+        // module lengths ahead without the 25-fold cost of every state pair.
+        const auto& after = manipulator.module(i + 2).states;
+        const size_t same = std::min(data.points.b.size() - 1, after.size() - 1);
+        data.points.c.push_back((end1 * after[same].transform).translation());
+      }
+    }
+  }
+  const PointGroup body[] = {{&state.body, 0}};
+  const CellCircle body_circle = BoundingCircle(body, inv_resolution_);
+  data.body_centre = body_circle.centre;
+  data.body_radius_cells = body_circle.radius_cells;
+  SetSectorCircles(data);
+  return data;
 }
 
 void ObstacleField::SetSectorCircles(StateData& data) const {

@@ -133,6 +133,9 @@ class ObstacleField {
   }
 
   CountGrid MakeCountGrid(int arm) const;
+  // The data of module i's states (with its successors' B and C points), laid out.
+  ModuleData MakeModuleData(const Manipulator& manipulator, int i) const;
+  StateData MakeStateData(const Manipulator& manipulator, int i, const ModuleState& state) const;
   void SetSectorCircles(StateData& data) const;
   void MakeClearance();
   // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
