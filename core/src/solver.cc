@@ -73,7 +73,7 @@ Scratch& ThreadScratch(size_t max_states) {
 
 // @throws std::invalid_argument as Solver::Solve documents.
 void ValidateSolveInputs(const Pose2& target, const ObstacleField* obstacles,
-                         const SolveOptions& options, const Manipulator& manipulator) {
+                         const SolveOptions& options, int num_modules) {
   if (!std::isfinite(target.x()) || !std::isfinite(target.y()) || !std::isfinite(target.theta())) {
     throw std::invalid_argument("solve: target must be finite");
   }
@@ -86,7 +86,7 @@ void ValidateSolveInputs(const Pose2& target, const ObstacleField* obstacles,
   if (!(options.length_scale_squared >= 0.0) || !std::isfinite(options.length_scale_squared)) {
     throw std::invalid_argument("solve: length_scale_squared must be finite and >= 0");
   }
-  if (obstacles != nullptr && obstacles->num_modules() != manipulator.num_modules()) {
+  if (obstacles != nullptr && obstacles->num_modules() != num_modules) {
     throw std::invalid_argument("solve: obstacle field was prepared for another manipulator");
   }
 }
@@ -246,8 +246,8 @@ Solver::Solver(const Manipulator& manipulator, const SectionDensities& densities
 Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
                        const SolveOptions& options) const {
   const auto start = std::chrono::steady_clock::now();
-  ValidateSolveInputs(target, obstacles, options, manipulator_);
   const int p = manipulator_.num_modules();
+  ValidateSolveInputs(target, obstacles, options, p);
   const Avoidance avoidance = obstacles != nullptr ? options.avoidance : Avoidance::kNone;
 
   Solution solution;
@@ -264,10 +264,10 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   };
 
   for (int i = 0; i + 1 < p; ++i) {
-    const Pose2* const transforms = transforms_of(i);
-    const Pose2 local_target = frame.Between(target);
     Candidates candidates{scratch.relative.data(), scratch.densities.data(), scratch.order.data(),
                           num_states_[static_cast<size_t>(i)]};
+    const Pose2* const transforms = transforms_of(i);
+    const Pose2 local_target = frame.Between(target);
     LookUpCandidates(densities_.AfterModule(i), transforms, local_target, candidates);
     if (avoidance != Avoidance::kNone) SortByDensity(candidates);
     const int best_state = BestState(scoring, i, frame, transforms, local_target, candidates);

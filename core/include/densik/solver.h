@@ -6,9 +6,9 @@
 #include <cstddef>
 #include <vector>
 
-#include "densik/section_densities.h"
 #include "densik/manipulator.h"
 #include "densik/se2.h"
+#include "densik/section_densities.h"
 #include "densik/sectors.h"
 
 namespace densik {
