@@ -55,6 +55,41 @@ std::string_view StripComment(std::string_view line) {
   return line;
 }
 
+// The value of 'origin': a list [x, y, yaw].
+void ParseOrigin(std::string_view value, const std::string& source, MapMetadata* meta) {
+  if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
+    Fail(source, "'origin' must be a list [x, y, yaw]");
+  }
+  std::string_view items = value.substr(1, value.size() - 2);
+  double parts[3];
+  for (int i = 0; i < 3; ++i) {
+    const size_t comma = items.find(',');
+    if ((i < 2) != (comma != std::string_view::npos)) {
+      Fail(source, "'origin' must have exactly three numbers [x, y, yaw]");
+    }
+    parts[i] = ParseDouble(items.substr(0, comma), source, "origin");
+    items = comma == std::string_view::npos ? std::string_view() : items.substr(comma + 1);
+  }
+  meta->origin = {parts[0], parts[1]};
+  meta->origin_yaw = parts[2];
+}
+
+bool ParseNegate(std::string_view value, const std::string& source) {
+  const std::string_view v = Unquote(value);
+  if (v == "0" || v == "false" || v == "False") return false;
+  if (v == "1" || v == "true" || v == "True") return true;
+  Fail(source, "'negate' must be 0 or 1");
+}
+
+void CheckOriginAndThresholds(const MapMetadata& meta, const std::string& source) {
+  if (meta.origin_yaw != 0.0) Fail(source, "'origin' yaw must be 0 (rotated maps unsupported)");
+  if (!(meta.occupied_thresh >= 0.0 && meta.occupied_thresh <= 1.0) ||
+      !(meta.free_thresh >= 0.0 && meta.free_thresh <= 1.0) ||
+      meta.free_thresh > meta.occupied_thresh) {
+    Fail(source, "thresholds must satisfy 0 <= free_thresh <= occupied_thresh <= 1");
+  }
+}
+
 }  // namespace
 
 MapMetadata ParseMapYaml(std::string_view text, const std::string& source) {
@@ -82,31 +117,10 @@ MapMetadata ParseMapYaml(std::string_view text, const std::string& source) {
       if (!(meta.resolution > 0.0)) Fail(source, "'resolution' must be positive");
       has_resolution = true;
     } else if (key == "origin") {
-      if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
-        Fail(source, "'origin' must be a list [x, y, yaw]");
-      }
-      std::string_view items = value.substr(1, value.size() - 2);
-      double parts[3];
-      for (int i = 0; i < 3; ++i) {
-        const size_t comma = items.find(',');
-        if ((i < 2) != (comma != std::string_view::npos)) {
-          Fail(source, "'origin' must have exactly three numbers [x, y, yaw]");
-        }
-        parts[i] = ParseDouble(items.substr(0, comma), source, "origin");
-        items = comma == std::string_view::npos ? std::string_view() : items.substr(comma + 1);
-      }
-      meta.origin = {parts[0], parts[1]};
-      meta.origin_yaw = parts[2];
+      ParseOrigin(value, source, &meta);
       has_origin = true;
     } else if (key == "negate") {
-      const std::string_view v = Unquote(value);
-      if (v == "0" || v == "false" || v == "False") {
-        meta.negate = false;
-      } else if (v == "1" || v == "true" || v == "True") {
-        meta.negate = true;
-      } else {
-        Fail(source, "'negate' must be 0 or 1");
-      }
+      meta.negate = ParseNegate(value, source);
     } else if (key == "occupied_thresh") {
       meta.occupied_thresh = ParseDouble(value, source, key);
     } else if (key == "free_thresh") {
@@ -122,64 +136,88 @@ MapMetadata ParseMapYaml(std::string_view text, const std::string& source) {
   if (!has_image) Fail(source, "missing 'image'");
   if (!has_resolution) Fail(source, "missing 'resolution'");
   if (!has_origin) Fail(source, "missing 'origin'");
-  if (meta.origin_yaw != 0.0) Fail(source, "'origin' yaw must be 0 (rotated maps unsupported)");
-  if (!(meta.occupied_thresh >= 0.0 && meta.occupied_thresh <= 1.0) ||
-      !(meta.free_thresh >= 0.0 && meta.free_thresh <= 1.0) ||
-      meta.free_thresh > meta.occupied_thresh) {
-    Fail(source, "thresholds must satisfy 0 <= free_thresh <= occupied_thresh <= 1");
-  }
+  CheckOriginAndThresholds(meta, source);
   return meta;
 }
 
-GrayImage ParsePgm(std::string_view bytes, const std::string& source) {
-  size_t pos = 0;
-  // Header tokens are separated by white space; '#' starts a comment to the end of the line.
-  auto next_token = [&]() -> std::string_view {
-    while (pos < bytes.size()) {
-      const char c = bytes[pos];
+namespace {
+
+// The tokens of a PGM file's text: separated by white space, '#' starting a comment to the end
+// of the line.
+class PgmTokens {
+ public:
+  PgmTokens(std::string_view bytes, const std::string& source) : bytes_(bytes), source_(source) {}
+
+  std::string_view Next() {
+    while (pos_ < bytes_.size()) {
+      const char c = bytes_[pos_];
       if (c == '#') {
-        while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
+        while (pos_ < bytes_.size() && bytes_[pos_] != '\n') ++pos_;
       } else if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
-        ++pos;
+        ++pos_;
       } else {
         break;
       }
     }
-    const size_t start = pos;
-    while (pos < bytes.size() && bytes[pos] != ' ' && bytes[pos] != '\t' && bytes[pos] != '\r' &&
-           bytes[pos] != '\n' && bytes[pos] != '#') {
-      ++pos;
+    const size_t start = pos_;
+    while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' &&
+           bytes_[pos_] != '\r' && bytes_[pos_] != '\n' && bytes_[pos_] != '#') {
+      ++pos_;
     }
-    return bytes.substr(start, pos - start);
-  };
-  auto next_int = [&](const char* what, int64_t lo, int64_t hi) -> int64_t {
-    const std::string_view tok = next_token();
+    return bytes_.substr(start, pos_ - start);
+  }
+
+  // The next token as an integer in [lo, hi]; fails naming `what` otherwise.
+  int64_t NextInt(const char* what, int64_t lo, int64_t hi) {
+    const std::string_view tok = Next();
     int64_t v = 0;
     const auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (tok.empty() || ec != std::errc() || ptr != tok.data() + tok.size()) {
-      Fail(source, std::string("bad or missing ") + what);
+      Fail(source_, std::string("bad or missing ") + what);
     }
     if (v < lo || v > hi) {
-      Fail(source, std::string(what) + " " + std::to_string(v) + " out of range [" +
-                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      Fail(source_, std::string(what) + " " + std::to_string(v) + " out of range [" +
+                        std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return v;
-  };
+  }
 
-  const std::string_view magic = next_token();
+  // Offset just past the last token read.
+  size_t pos() const { return pos_; }
+
+ private:
+  std::string_view bytes_;
+  const std::string& source_;
+  size_t pos_ = 0;
+};
+
+// P5's binary raster, 1 or 2 bytes a pixel (most significant first), into `pixels`.
+void ReadBinaryRaster(const unsigned char* raster, size_t bytes_per_pixel,
+                      std::vector<uint16_t>& pixels) {
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const unsigned char* p = raster + i * bytes_per_pixel;
+    pixels[i] = bytes_per_pixel == 2 ? static_cast<uint16_t>((p[0] << 8) | p[1]) : p[0];
+  }
+}
+
+}  // namespace
+
+GrayImage ParsePgm(std::string_view bytes, const std::string& source) {
+  PgmTokens tokens(bytes, source);
+  const std::string_view magic = tokens.Next();
   if (magic != "P2" && magic != "P5") Fail(source, "not a PGM image (magic must be P2 or P5)");
   GrayImage image;
-  image.width = static_cast<int>(next_int("width", 1, kMaxImagePixels));
-  image.height = static_cast<int>(next_int("height", 1, kMaxImagePixels));
+  image.width = static_cast<int>(tokens.NextInt("width", 1, kMaxImagePixels));
+  image.height = static_cast<int>(tokens.NextInt("height", 1, kMaxImagePixels));
   if (static_cast<int64_t>(image.width) * image.height > kMaxImagePixels) {
     Fail(source, "image of " + std::to_string(image.width) + " x " + std::to_string(image.height) +
                      " pixels exceeds the limit of " + std::to_string(kMaxImagePixels));
   }
-  image.max_value = static_cast<int>(next_int("max value", 1, 65535));
+  image.max_value = static_cast<int>(tokens.NextInt("max value", 1, 65535));
   const size_t count = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
   // Check that the raster can be there before allocating for it: P5 stores 1 or 2 bytes a
   // pixel, P2 at least a digit and a separator.
-  const size_t remaining = bytes.size() - std::min(bytes.size(), pos);
+  const size_t remaining = bytes.size() - std::min(bytes.size(), tokens.pos());
   const size_t bytes_per_pixel = magic == "P5" && image.max_value > 255 ? 2 : 1;
   const size_t needed = magic == "P5" ? count * bytes_per_pixel + 1 : 2 * count - 1;
   if (remaining < needed) {
@@ -189,16 +227,13 @@ GrayImage ParsePgm(std::string_view bytes, const std::string& source) {
   image.pixels.resize(count);
 
   if (magic == "P5") {
-    // Exactly one white-space byte separates the header from the binary raster.
-    ++pos;  // the single white-space byte; the size check above guarantees it is there
-    for (size_t i = 0; i < count; ++i) {
-      const auto* p =
-          reinterpret_cast<const unsigned char*>(bytes.data() + pos + i * bytes_per_pixel);
-      image.pixels[i] = bytes_per_pixel == 2 ? static_cast<uint16_t>((p[0] << 8) | p[1]) : p[0];
-    }
+    // Exactly one white-space byte separates the header from the binary raster; the size check
+    // above guarantees it is there.
+    ReadBinaryRaster(reinterpret_cast<const unsigned char*>(bytes.data() + tokens.pos() + 1),
+                     bytes_per_pixel, image.pixels);
   } else {
     for (size_t i = 0; i < count; ++i) {
-      image.pixels[i] = static_cast<uint16_t>(next_int("pixel value", 0, image.max_value));
+      image.pixels[i] = static_cast<uint16_t>(tokens.NextInt("pixel value", 0, image.max_value));
     }
   }
   for (uint16_t v : image.pixels) {
