@@ -55,36 +55,12 @@ if(DENSIK_BUILD_SERVER)
   add_subdirectory(client)
 endif()
 
+# Every test folder is registered from tests/CMakeLists.txt. Last: in a ThreadSanitizer build,
+# tests/tsan annotates every executable defined before it. The fuzz targets build with
+# DENSIK_FUZZ=ON even without the test suite.
 if(DENSIK_BUILD_TESTS)
   enable_testing()
-  include(tests/cmake/densik_gtests.cmake)
+endif()
+if(DENSIK_BUILD_TESTS OR DENSIK_FUZZ)
   add_subdirectory(tests)
-  if(DENSIK_BUILD_SERVER)
-    add_subdirectory(tests/integration)
-  endif()
-endif()
-if(DENSIK_BUILD_SERVER AND (DENSIK_BUILD_TESTS OR DENSIK_FUZZ))
-  add_subdirectory(tests/fuzz)
-endif()
-
-# ThreadSanitizer: every executable that links the gRPC-based libraries gets the annotations
-# of tests/tsan/grpc_annotations.cc (the uninstrumented gRPC's synchronization made visible),
-# and the canary checks that a race in handler code is still reported.
-if(DENSIK_SANITIZE MATCHES "thread" AND DENSIK_BUILD_SERVER AND DENSIK_BUILD_TESTS)
-  add_subdirectory(tests/tsan)
-  function(densik_tsan_annotate_tree dir)
-    get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
-    foreach(target IN LISTS targets)
-      get_target_property(type ${target} TYPE)
-      get_target_property(libs ${target} LINK_LIBRARIES)
-      if(type STREQUAL "EXECUTABLE" AND libs MATCHES "densik::(proto|service|client)|densik_fuzz_support")
-        densik_tsan_annotate(${target})
-      endif()
-    endforeach()
-    get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
-    foreach(subdir IN LISTS subdirs)
-      densik_tsan_annotate_tree(${subdir})
-    endforeach()
-  endfunction()
-  densik_tsan_annotate_tree(${PROJECT_SOURCE_DIR})
 endif()

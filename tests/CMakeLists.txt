@@ -1,41 +1,43 @@
-find_package(GTest REQUIRED)
-include(GoogleTest)
+# Every test folder, registered here only. The root adds this folder when DENSIK_BUILD_TESTS is
+# on, or for the libFuzzer targets alone when only DENSIK_FUZZ is.
+include(cmake/densik_gtests.cmake)
 
-# Unit tests of densik_core. One executable so that the build links once; ctest lists each
-# test case separately through gtest_discover_tests.
-add_executable(densik_core_tests
-  unit/se2_test.cc
-  unit/manipulator_test.cc
-  unit/density_test.cc
-  unit/large_pages_test.cc
-  unit/map_io_test.cc
-  unit/collision_test.cc
-  unit/sectors_test.cc
-  unit/solver_test.cc
-  unit/search_test.cc
-)
-target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
-target_compile_definitions(densik_core_tests PRIVATE
-  DENSIK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
+if(DENSIK_BUILD_TESTS)
+  add_subdirectory(unit)
 
-# densik_client, densik-cli and densik-loadtest against in-process servers.
-if(DENSIK_BUILD_SERVER)
-  add_subdirectory(client)
-  add_subdirectory(replicas)
-  add_subdirectory(security)
-  add_subdirectory(reliability)
+  # densik-sim end to end on a slice of the benchmark, every variant, with the JSON report and
+  # the trade-off plot (whose label placement once looped forever on a rounding: a hang fails
+  # the timeout).
+  if(TARGET densik-sim)
+    add_test(NAME densik_sim.every_variant_with_plot
+             COMMAND densik-sim --maps ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/map_1000.yaml
+                     --targets ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/targets.csv --limit 300
+                     --variants all --time-budget-ms 20
+                     --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.json
+                     --plot ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.svg)
+    set_tests_properties(densik_sim.every_variant_with_plot PROPERTIES TIMEOUT 120)
+  endif()
+
+  if(DENSIK_BUILD_SERVER)
+    # densik_client, densik-cli and densik-loadtest against in-process servers.
+    add_subdirectory(client)
+    add_subdirectory(replicas)
+    add_subdirectory(security)
+    add_subdirectory(reliability)
+    # densik-server: in-process servers driven through the generated stubs.
+    add_subdirectory(integration)
+  endif()
 endif()
 
-# densik-sim end to end on a slice of the benchmark, every variant, with the JSON report and the
-# trade-off plot (whose label placement once looped forever on a rounding: a hang fails the
-# timeout).
-if(TARGET densik-sim)
-  add_test(NAME densik_sim.every_variant_with_plot
-           COMMAND densik-sim --maps ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/map_1000.yaml
-                   --targets ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/targets.csv --limit 300
-                   --variants all --time-budget-ms 20
-                   --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.json
-                   --plot ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.svg)
-  set_tests_properties(densik_sim.every_variant_with_plot PROPERTIES TIMEOUT 120)
+# The replays of the fuzz targets are tests; the targets themselves build with DENSIK_FUZZ=ON.
+if(DENSIK_BUILD_SERVER)
+  add_subdirectory(fuzz)
+endif()
+
+# ThreadSanitizer: every executable that links the gRPC-based libraries gets the annotations
+# of tests/tsan/grpc_annotations.cc (the uninstrumented gRPC's synchronization made visible),
+# and the canary checks that a race in handler code is still reported. Last, so that every
+# executable of the tree exists when tests/tsan annotates them.
+if(DENSIK_SANITIZE MATCHES "thread" AND DENSIK_BUILD_SERVER AND DENSIK_BUILD_TESTS)
+  add_subdirectory(tsan)
 endif()

@@ -2,8 +2,8 @@
 #
 # densik_tsan_grpc: grpc_annotations.cc, which makes the synchronization of the uninstrumented
 # gRPC and Abseil libraries visible to TSan, and spdlog_registry.cc, which creates spdlog's
-# registry before any thread. The top-level CMakeLists.txt links it into every
-# executable that links the gRPC-based densik libraries (densik_tsan_annotate below).
+# registry before any thread. densik_tsan_annotate_tree, at the end of this file, links it into
+# every executable that links the gRPC-based densik libraries (densik_tsan_annotate below).
 find_package(gRPC CONFIG REQUIRED)
 
 find_package(spdlog CONFIG REQUIRED)
@@ -43,3 +43,20 @@ set_tests_properties(tsan-canary.race PROPERTIES TIMEOUT 120 LABELS tsan-canary
 add_test(NAME tsan-canary.locked COMMAND densik_tsan_canary locked)
 set_tests_properties(tsan-canary.locked PROPERTIES TIMEOUT 120 LABELS tsan-canary
   FAIL_REGULAR_EXPRESSION "ThreadSanitizer")
+
+# Annotates every executable of a directory tree that links the gRPC-based densik libraries.
+function(densik_tsan_annotate_tree dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    get_target_property(libs ${target} LINK_LIBRARIES)
+    if(type STREQUAL "EXECUTABLE" AND libs MATCHES "densik::(proto|service|client)|densik_fuzz_support")
+      densik_tsan_annotate(${target})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(subdir IN LISTS subdirs)
+    densik_tsan_annotate_tree(${subdir})
+  endforeach()
+endfunction()
+densik_tsan_annotate_tree(${PROJECT_SOURCE_DIR})

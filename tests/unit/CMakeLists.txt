@@ -1,0 +1,20 @@
+# Unit tests of densik_core. One executable so that the build links once; ctest lists each
+# test case separately through gtest_discover_tests.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(densik_core_tests
+  se2_test.cc
+  manipulator_test.cc
+  density_test.cc
+  large_pages_test.cc
+  map_io_test.cc
+  collision_test.cc
+  sectors_test.cc
+  solver_test.cc
+  search_test.cc
+)
+target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
+target_compile_definitions(densik_core_tests PRIVATE
+  DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
