@@ -77,7 +77,7 @@ if [ "${SKIP_TSAN:-0}" != "1" ]; then
   # link tests/tsan/grpc_annotations.cc, which makes gRPC's own synchronization visible.
   cmake --build "$BUILD_DIR-tsan" -j "$JOBS" --target densik_tsan_canary densik_core_tests \
     densik_integration_tests densik_client_unit_tests densik_client_tests densik_replica_tests \
-    densik_reliability_tests densik_security_tests
+    densik_reliability_tests densik_security_tests densik_server_unit_tests
   # First the canary: TSan must still report a race in handler code that gRPC does not order,
   # and nothing in the same program with the race fixed; else nothing below would mean much.
   ctest --test-dir "$BUILD_DIR-tsan" --output-on-failure --timeout 300 -L tsan-canary

@@ -26,6 +26,8 @@ if(DENSIK_BUILD_TESTS)
     add_subdirectory(reliability)
     # densik-server: in-process servers driven through the generated stubs.
     add_subdirectory(integration)
+    # The server's parts, one at a time.
+    add_subdirectory(server)
   endif()
 endif()
 

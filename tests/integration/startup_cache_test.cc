@@ -2,10 +2,9 @@
 // cache: a round trip gives identical answers, and a bad cache is rebuilt, never used.
 #include <openssl/evp.h>
 
-#include <fstream>
-#include <iterator>
 #include <thread>
 
+#include "../common/file_bytes.h"
 #include "../common/sanitizers.h"
 #include "density_cache.h"
 #include "test_support.h"
@@ -101,14 +100,6 @@ class CacheTest : public ::testing::Test {
     return response;
   }
 
-  static std::string Read(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  static void Write(const std::filesystem::path& path, const std::string& bytes) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  }
   // Recomputes the payload SHA-256 of a cache file (header bytes 56..87), as a forger would.
   static void FixChecksum(std::string* bytes) {
     unsigned int size = 0;
@@ -129,7 +120,7 @@ TEST_F(CacheTest, RoundTripGivesIdenticalAnswersAndACorruptCacheIsRebuilt) {
     built = Answers(*s);
   }
   ASSERT_TRUE(std::filesystem::exists(CacheFile()));
-  const std::string pristine = Read(CacheFile());
+  const std::string pristine = ReadFileBytes(CacheFile());
   {
     auto s = StartServer(Config());
     EXPECT_TRUE(s->density_origins()[0].from_cache);
@@ -139,14 +130,14 @@ TEST_F(CacheTest, RoundTripGivesIdenticalAnswersAndACorruptCacheIsRebuilt) {
   // Flip one payload byte: the checksum fails, the server rebuilds and rewrites the file.
   std::string corrupt = pristine;
   corrupt[corrupt.size() / 2] ^= 0x5a;
-  Write(CacheFile(), corrupt);
+  WriteFileBytes(CacheFile(), corrupt);
   {
     auto s = StartServer(Config());
     EXPECT_FALSE(s->density_origins()[0].from_cache);
     EXPECT_EQ(s->density_origins()[0].cache_status, server::CacheStatus::kChecksum);
     EXPECT_TRUE(Answers(*s).SerializeAsString() == built.SerializeAsString());
   }
-  EXPECT_TRUE(Read(CacheFile()) == pristine);  // rewritten, and the build is deterministic
+  EXPECT_TRUE(ReadFileBytes(CacheFile()) == pristine);  // rewritten, and the build is deterministic
   {
     auto s = StartServer(Config());
     EXPECT_TRUE(s->density_origins()[0].from_cache);
@@ -157,11 +148,11 @@ TEST_F(CacheTest, BadFilesAreReportedAndNeverUsed) {
   const Manipulator arm = MakePaperManipulator(17);
   const DensityGridSpec spec;
   server::StoreDensityCache(dir_, arm, SectionDensities::Build(arm, spec));
-  const std::string pristine = Read(CacheFile());
+  const std::string pristine = ReadFileBytes(CacheFile());
   EXPECT_EQ(server::LoadDensityCache(dir_, arm, spec).status, server::CacheStatus::kLoaded);
 
   auto status_of = [&](const std::string& bytes) {
-    Write(CacheFile(), bytes);
+    WriteFileBytes(CacheFile(), bytes);
     const server::CacheLoadResult r = server::LoadDensityCache(dir_, arm, spec);
     EXPECT_EQ(r.densities.has_value(), r.status == server::CacheStatus::kLoaded);
     return r.status;

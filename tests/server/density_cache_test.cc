@@ -1,0 +1,142 @@
+#include "density_cache.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include "../common/file_bytes.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+
+namespace densik::server {
+namespace {
+
+using test::ReadFileBytes;
+using test::WriteFileBytes;
+
+// A folder of its own per test, removed afterwards.
+class DensityCacheTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("densik-density-cache-unit-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  const Manipulator arm_ = MakePaperManipulator(5);
+  const DensityGridSpec spec_;
+  std::filesystem::path dir_;
+};
+
+void ExpectSameFunction(const DensityFunction& a, const DensityFunction& b) {
+  EXPECT_EQ(a.min_ix(), b.min_ix());
+  EXPECT_EQ(a.min_iy(), b.min_iy());
+  EXPECT_EQ(a.size_x(), b.size_x());
+  EXPECT_EQ(a.size_y(), b.size_y());
+  EXPECT_EQ(a.mirrored(), b.mirrored());
+  EXPECT_EQ(a.occupied_bins(), b.occupied_bins());
+  EXPECT_EQ(a.scale(), b.scale());
+  EXPECT_TRUE(std::ranges::equal(a.codes(), b.codes()));
+}
+
+TEST_F(DensityCacheTest, StoredDensitiesLoadBackIdentical) {
+  const SectionDensities built = SectionDensities::Build(arm_, spec_);
+  StoreDensityCache(dir_, arm_, built);  // creates the missing folder
+  EXPECT_TRUE(std::filesystem::exists(DensityCachePath(dir_, arm_)));
+
+  const CacheLoadResult loaded = LoadDensityCache(dir_, arm_, spec_);
+  ASSERT_EQ(loaded.status, CacheStatus::kLoaded) << loaded.detail;
+  ASSERT_TRUE(loaded.densities.has_value());
+  const SectionDensities& d = *loaded.densities;
+  EXPECT_EQ(d.num_modules(), built.num_modules());
+  EXPECT_EQ(d.model_fingerprint(), built.model_fingerprint());
+  EXPECT_EQ(d.spec().cell_size, spec_.cell_size);
+  EXPECT_EQ(d.spec().orientation_bins, spec_.orientation_bins);
+  for (int i = 0; i + 1 < arm_.num_modules(); ++i) {
+    SCOPED_TRACE(i);
+    ExpectSameFunction(d.AfterModule(i), built.AfterModule(i));
+  }
+}
+
+TEST_F(DensityCacheTest, ACorruptedFileIsRefused) {
+  StoreDensityCache(dir_, arm_, SectionDensities::Build(arm_, spec_));
+  const std::filesystem::path path = DensityCachePath(dir_, arm_);
+  std::string bytes = ReadFileBytes(path);
+  bytes[bytes.size() - 10] ^= 0x20;  // a payload byte: the checksum no longer matches
+  WriteFileBytes(path, bytes);
+  const CacheLoadResult r = LoadDensityCache(dir_, arm_, spec_);
+  EXPECT_EQ(r.status, CacheStatus::kChecksum);
+  EXPECT_FALSE(r.densities.has_value());
+  EXPECT_FALSE(r.detail.empty());
+}
+
+TEST_F(DensityCacheTest, AFileForAnotherGridSpecIsAMismatch) {
+  StoreDensityCache(dir_, arm_, SectionDensities::Build(arm_, spec_));
+  const DensityGridSpec coarser{.cell_size = 0.2, .orientation_bins = 60};
+  const CacheLoadResult r = LoadDensityCache(dir_, arm_, coarser);
+  EXPECT_EQ(r.status, CacheStatus::kMismatch);
+  EXPECT_FALSE(r.densities.has_value());
+}
+
+TEST_F(DensityCacheTest, NoFolderOrNoFileIsMissing) {
+  const CacheLoadResult r = LoadDensityCache(dir_, arm_, spec_);
+  EXPECT_EQ(r.status, CacheStatus::kMissing);
+  EXPECT_FALSE(r.densities.has_value());
+}
+
+TEST_F(DensityCacheTest, TemporariesOfDeadWritersAreRemovedOnStore) {
+  std::filesystem::create_directories(dir_);
+  const std::string file = DensityCachePath(dir_, arm_).filename().string();
+  // pid_max is at most 2^22 on Linux: no process has this id.
+  const std::filesystem::path dead = dir_ / (file + ".tmp.99999999");
+  const std::filesystem::path live = dir_ / (file + ".tmp." + std::to_string(::getppid()));
+  const std::filesystem::path unrelated = dir_ / (file + ".tmp.notapid");
+  for (const auto& p : {dead, live, unrelated}) WriteFileBytes(p, "partial");
+  StoreDensityCache(dir_, arm_, SectionDensities::Build(arm_, spec_));
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(std::filesystem::exists(unrelated));
+}
+
+TEST(DensityCachePathTest, ReplacesCharactersOutsideThePortableSet) {
+  const Manipulator odd("arm/1 x:y", MakePaperManipulator(2).modules());
+  EXPECT_EQ(DensityCachePath("/c", odd), std::filesystem::path("/c/arm_1_x_y.densities"));
+  const Manipulator hidden(".arm", MakePaperManipulator(2).modules());
+  EXPECT_EQ(DensityCachePath("/c", hidden), std::filesystem::path("/c/_.arm.densities"));
+  EXPECT_EQ(DensityCachePath("/c", MakePaperManipulator(17)),
+            std::filesystem::path("/c/paper-17.densities"));
+}
+
+TEST(DensityConfigDigestTest, ChangesWithTheManipulatorAndTheGridSpec) {
+  const Manipulator arm = MakePaperManipulator(4);
+  const DensityGridSpec spec;
+  EXPECT_EQ(DensityConfigDigest(arm, spec), DensityConfigDigest(MakePaperManipulator(4), spec));
+  EXPECT_NE(DensityConfigDigest(arm, spec), DensityConfigDigest(MakePaperManipulator(5), spec));
+  EXPECT_NE(DensityConfigDigest(arm, spec),
+            DensityConfigDigest(arm, DensityGridSpec{.cell_size = 0.05}));
+  EXPECT_NE(DensityConfigDigest(arm, spec),
+            DensityConfigDigest(arm, DensityGridSpec{.orientation_bins = 72}));
+  const Manipulator renamed("other", arm.modules(), arm.base());
+  EXPECT_NE(DensityConfigDigest(arm, spec), DensityConfigDigest(renamed, spec));
+}
+
+TEST(CacheStatusNameTest, EveryStatusHasItsOwnName) {
+  std::set<std::string> names;
+  for (CacheStatus s : {CacheStatus::kLoaded, CacheStatus::kMissing, CacheStatus::kUnreadable,
+                        CacheStatus::kTruncated, CacheStatus::kBadHeader, CacheStatus::kMismatch,
+                        CacheStatus::kChecksum, CacheStatus::kCorrupt, CacheStatus::kStale}) {
+    const std::string name = CacheStatusName(s);
+    EXPECT_FALSE(name.empty());
+    names.insert(name);
+  }
+  EXPECT_EQ(names.size(), 9u);
+}
+
+}  // namespace
+}  // namespace densik::server
