@@ -159,7 +159,8 @@ prometheus::Counter& ServiceMetrics::Requests(Method method, grpc::StatusCode co
   prometheus::Counter* counter = slot.load(std::memory_order_acquire);
   if (counter == nullptr) {
     // Racing first calls get the same child from the family and store the same pointer.
-    counter = &requests_.Add({{"method", MethodName(method)}, {"code", wire::StatusCodeName(code)}});
+    counter =
+        &requests_.Add({{"method", MethodName(method)}, {"code", wire::StatusCodeName(code)}});
     slot.store(counter, std::memory_order_release);
   }
   return *counter;

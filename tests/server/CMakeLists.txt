@@ -1,8 +1,15 @@
-# Unit tests of server/ (no network, no densities).
+# Unit tests of the server's parts (server/), each on its own: no densik-server, no client.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(densik_server_metrics_tests metrics_test.cc)
-target_link_libraries(densik_server_metrics_tests PRIVATE densik::service GTest::gtest
-                      GTest::gtest_main)
-gtest_discover_tests(densik_server_metrics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
+add_executable(densik_server_unit_tests
+  map_registry_test.cc
+  thread_pool_test.cc
+  density_cache_test.cc
+  health_test.cc
+  metrics_test.cc
+)
+target_link_libraries(densik_server_unit_tests PRIVATE
+  densik::service densik::core GTest::gtest GTest::gtest_main Threads::Threads)
+gtest_discover_tests(densik_server_unit_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 LABELS server)
