@@ -1,4 +1,7 @@
 # Unit tests of densik_io: the manipulator description files and the examples.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
 add_executable(densik_io_tests
   manipulator_file_test.cc
   bad_manipulator_file_test.cc

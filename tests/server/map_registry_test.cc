@@ -9,9 +9,12 @@
 
 #include "densik/manipulator.h"
 #include "densik/obstacle_map.h"
+#include "densik/wire/digest.h"
 
 namespace densik::server {
 namespace {
+
+using wire::GridDigest;
 
 // A grid of `width` x 10 cells (its registry bytes) whose occupied cell is `marker`: grids of
 // distinct markers have distinct digests.
@@ -19,21 +22,6 @@ OccupancyGrid Grid(int width, int marker) {
   std::vector<uint8_t> cells(static_cast<size_t>(width) * 10, 0);
   cells.at(static_cast<size_t>(marker)) = 1;
   return OccupancyGrid(Eigen::Vector2d(-1.0, -1.0), 0.5, width, 10, std::move(cells));
-}
-
-TEST(GridDigestTest, DependsOnContentNotOnOccupiedValuesOrOutside) {
-  const OccupancyGrid a = Grid(10, 3);
-  std::vector<uint8_t> other_values = a.cells();
-  other_values[3] = 200;  // occupied either way
-  const OccupancyGrid same(a.origin(), a.resolution(), a.width(), a.height(), other_values,
-                           /*outside_occupied=*/true);
-  EXPECT_EQ(GridDigest(a), GridDigest(same));
-  EXPECT_NE(GridDigest(a), GridDigest(Grid(10, 4)));
-  const OccupancyGrid moved(Eigen::Vector2d(-1.0, -0.5), a.resolution(), a.width(), a.height(),
-                            a.cells());
-  EXPECT_NE(GridDigest(a), GridDigest(moved));
-  const OccupancyGrid finer(a.origin(), 0.25, a.width(), a.height(), a.cells());
-  EXPECT_NE(GridDigest(a), GridDigest(finer));
 }
 
 TEST(MapRegistryTest, PutThenHitAndMiss) {

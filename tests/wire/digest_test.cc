@@ -34,6 +34,13 @@ TEST(WireDigest, CanonicalInCellsSignedZeroAndOutside) {
             GridDigestHex(Grid(0.0, {1, 1, 0, 0, 1, 1})));
 }
 
+TEST(WireDigest, DependsOnOriginAndResolution) {
+  const OccupancyGrid a = Grid(-2.0, {0, 1, 0, 0, 1, 1});
+  EXPECT_NE(GridDigest(a), GridDigest(Grid(-1.5, a.cells())));
+  const OccupancyGrid finer(a.origin(), 0.125, a.width(), a.height(), a.cells());
+  EXPECT_NE(GridDigest(a), GridDigest(finer));
+}
+
 TEST(WireDigest, KnownSha256AndHexRoundTrip) {
   const std::string abc = "abc";
   const Digest d = Sha256Of(std::span(reinterpret_cast<const uint8_t*>(abc.data()), abc.size()));
