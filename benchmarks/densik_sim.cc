@@ -57,7 +57,7 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--maps", o.map_files, "map_server YAML files (e.g. ../shared/bench/map_*.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--targets", o.targets_file,
-                 "target CSV (x,y,theta); default: the 20 x 14 x 30 grid of DESIGN.md section 3")
+                 "target CSV (x,y,theta); default: the paper's 20 x 14 x 30 grid")
       ->check(CLI::ExistingFile);
   app.add_option("--circles", o.circle_fields,
                  "generate this many random circle fields (8-15 circles of radius 0.3-1.0 each)")
@@ -92,7 +92,7 @@ struct Workload {
   std::vector<Pose2> targets;  // those whose position is not in an occupied cell
 };
 
-// The targets of DESIGN.md section 3: x = 18 i / 19, y = 12 j / 13, theta = -pi + 2 pi k / 30.
+// The paper's target grid: x = 18 i / 19, y = 12 j / 13, theta = -pi + 2 pi k / 30.
 std::vector<Pose2> PaperTargets() {
   std::vector<Pose2> targets;
   for (int i = 0; i < 20; ++i)

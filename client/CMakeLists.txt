@@ -1,4 +1,4 @@
-# densik_client (the C++ client library), densik-cli and densik-loadtest (DESIGN.md section 1).
+# densik_client (the C++ client library), densik-cli and densik-loadtest (docs/DESIGN.md section 1).
 find_package(Protobuf REQUIRED)  # module mode: Debian ships no protobuf CMake config
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)

@@ -3,7 +3,7 @@
 # waits for health SERVING, loads it with densik-loadtest for a few seconds, requires zero
 # errors, removes the container.
 #
-# This machine has no Docker engine; podman needs three adjustments (DESIGN.md section 7): a
+# This machine has no Docker engine; podman needs three adjustments (docker/README.md): a
 # base image made locally with debootstrap and tagged docker.io/library/debian:bookworm (built
 # here when missing, --pull=never), runc as the runtime, and lowered default ulimits, both in
 # docker/containers.conf through CONTAINERS_CONF. The Dockerfile stays a plain one.

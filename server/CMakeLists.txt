@@ -1,4 +1,4 @@
-# densik-server: the gRPC transport adapter over densik_core (DESIGN.md section 1).
+# densik-server: the gRPC transport adapter over densik_core (docs/DESIGN.md section 1).
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)

@@ -1,7 +1,8 @@
-// On-disk cache of a manipulator's section densities (DESIGN.md section 4): one versioned
-// binary file per manipulator in the cache folder, whose header holds a digest of everything
-// the densities depend on and a SHA-256 of the payload. A file that is missing, truncated,
-// corrupt or made for another configuration is reported and never used; the caller rebuilds.
+// On-disk cache of a manipulator's section densities (docs/DESIGN.md sections 4 and 6): one
+// versioned binary file per manipulator in the cache folder, whose header holds a digest of
+// everything the densities depend on and a SHA-256 of the payload. A file that is missing,
+// truncated, corrupt or made for another configuration is reported and never used; the caller
+// rebuilds.
 #pragma once
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// densik-cli: one-off calls to densik-server (DESIGN.md section 9).
+// densik-cli: one-off calls to densik-server (docs/API.md).
 //
 //   densik-cli [--server ADDR] [--timeout S] [--json] solve --x X --y Y --theta T
 //              [--map FILE.yaml | --circles N --seed S] [--avoidance ABC] [--svg out.svg]

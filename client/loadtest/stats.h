@@ -1,5 +1,5 @@
-// Latency statistics of densik-loadtest (DESIGN.md section 8): percentiles by nearest rank and a
-// linear histogram, as ghz reports them.
+// Latency statistics of densik-loadtest: percentiles by nearest rank and a linear histogram,
+// as ghz reports them.
 #pragma once
 
 #include <cstddef>

@@ -9,4 +9,4 @@ target_link_libraries(densik-health-probe PRIVATE densik::client densik_client_t
                                                   CLI11::CLI11)
 add_executable(densik-bench-client bench_client.cc)
 target_link_libraries(densik-bench-client PRIVATE
-  densik::core densik::client densik_client_tools CLI11::CLI11 nlohmann_json::nlohmann_json)
+  densik::core densik::client densik_client_tools densik_loadstats CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,4 +1,4 @@
-// densik-bench-client: the paper's experiment (DESIGN.md section 3) through a densik-server.
+// densik-bench-client: the paper's experiment through a densik-server.
 // Uploads every map with PutObstacleMap, sends every (map, target) pair through Solve by
 // map_id, one call at a time, and prints convergence at several tolerances, the server's solve
 // time and the round-trip latency per variant. With --verify, every answer is compared with
@@ -28,6 +28,7 @@
 #include "densik/wire/geometry.h"
 #include "densik/wire/option_names.h"
 #include "densik/wire/response.h"
+#include "stats.h"
 #include "tls_flags.h"
 
 namespace {
@@ -44,13 +45,10 @@ struct Variant {
   bool uses_obstacles;     // NONE is the paper's obstacle-free row, as in densik-sim
 };
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
+// The p-th percentile by nearest rank, as densik-loadtest reports latencies.
+double Percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
-  const double rank = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(rank));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  return densik::loadtest::Percentile(v, p);
 }
 
 bool SameAsCore(const v1::SolveResponse& r, const densik::Solution& s) {
@@ -205,10 +203,10 @@ int main(int argc, char** argv) {
     v["err_all"] = n > 0 ? err_sum / n : 0;
     v["free_pct"] = n > 0 ? 100.0 * free / n : 0;
     v["n"] = solve_us.size();
-    v["solve_med_us"] = Percentile(solve_us, 0.5);
-    v["rtt_us"] = {{"p50", Percentile(rtt_us, 0.5)},
-                   {"p90", Percentile(rtt_us, 0.9)},
-                   {"p99", Percentile(rtt_us, 0.99)},
+    v["solve_med_us"] = Percentile(solve_us, 50);
+    v["rtt_us"] = {{"p50", Percentile(rtt_us, 50)},
+                   {"p90", Percentile(rtt_us, 90)},
+                   {"p99", Percentile(rtt_us, 99)},
                    {"mean", rtt_us.empty() ? 0.0 : [&] {
                       double sum = 0;
                       for (double x : rtt_us) sum += x;

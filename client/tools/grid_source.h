@@ -1,5 +1,5 @@
 // Where the tools get their obstacles and targets: map_server files, the paper's random circle
-// fields, target CSV files or the paper's target grid (DESIGN.md sections 3 and 4).
+// fields, target CSV files or the paper's target grid.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +24,7 @@ inline constexpr int kFieldHeight = 190;
 /// @throws std::invalid_argument when circles < 0.
 OccupancyGrid CircleFieldGrid(int circles, uint64_t seed);
 
-/// The paper's target grid (DESIGN.md section 3): 20 x 14 x 30 poses, x = 18 i / 19,
+/// The paper's target grid: 20 x 14 x 30 poses, x = 18 i / 19,
 /// y = 12 j / 13, theta = -pi + 2 pi k / 30.
 std::vector<Pose2> PaperTargets();
 

@@ -1,8 +1,8 @@
 // libFuzzer target: a SolveRequest from arbitrary bytes (protobuf's ParseFromArray), then the
-// path a real Solve call takes: validation and conversion (wire/request_validation), the manipulator
-// lookup, obstacle preparation (inline grid or a registered map id) and the solve. A request
-// the engine accepts must give a well-formed answer whose collision verdict matches the exact
-// test; one it rejects must say why.
+// path a real Solve call takes: validation and conversion (wire/request_validation), the
+// manipulator lookup, obstacle preparation (inline grid or a registered map id) and the solve. A
+// request the engine accepts must give a well-formed answer whose collision verdict matches the
+// exact test; one it rejects must say why.
 #include <cstddef>
 #include <cstdint>
 #include <optional>

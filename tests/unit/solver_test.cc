@@ -34,7 +34,7 @@ ReferenceGrid ReferenceOf(const OccupancyGrid& grid) {
           grid.height(), grid.cells(),      grid.outside_occupied()};
 }
 
-// A deterministic subset of the benchmark's 20 x 14 x 30 target grid (DESIGN.md section 3):
+// A deterministic subset of the benchmark's 20 x 14 x 30 target grid:
 // every 29th of the 8,400 poses, which visits every orientation index.
 std::vector<Pose2> GridTargets() {
   std::vector<Pose2> targets;

@@ -1,4 +1,4 @@
-// densik::Client: the C++ client of densik-server (DESIGN.md sections 1 and 5).
+// densik::Client: the C++ client of densik-server (docs/DESIGN.md sections 1 and 3).
 //
 // One object over one gRPC channel. Every call has a deadline (a default from ClientOptions,
 // or one given per call); calls that fail with UNAVAILABLE, or that a stopping server cancelled

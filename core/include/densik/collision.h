@@ -1,6 +1,6 @@
 // Exact collision tests between manipulator bodies and occupancy grids.
 //
-// The edge rule (DESIGN.md section 2): a body collides when it enters the open interior of an
+// The edge rule (docs/DESIGN.md section 2): a body collides when it enters the open interior of an
 // occupied cell. Touching only an edge or a corner does not count, so a straight arm along a
 // grid line next to an obstacle is free. Coordinates within 1e-9 cells of a grid line are
 // taken to lie on it, so that poses computed in floating point behave as their exact values.

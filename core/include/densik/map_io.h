@@ -1,4 +1,4 @@
-// File formats of DESIGN.md section 4: ROS map_server maps (YAML + PGM) and target lists.
+// File formats (docs/DESIGN.md section 4): ROS map_server maps (YAML + PGM) and target lists.
 #pragma once
 
 #include <filesystem>

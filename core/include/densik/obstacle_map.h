@@ -79,7 +79,7 @@ struct Circle {
 OccupancyGrid RasterizeCircles(std::span<const Circle> circles, Eigen::Vector2d origin,
                                double resolution, int width, int height);
 
-/// Parameters of a random circle field, as in the paper's experiment (DESIGN.md section 3).
+/// Parameters of a random circle field, as in the paper's experiment.
 struct CircleFieldSpec {
   int min_circles = 8;
   int max_circles = 15;
