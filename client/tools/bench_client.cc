@@ -24,10 +24,9 @@
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.grpc.pb.h"
-#include "densik/wire/enums.h"
-#include "densik/wire/geometry.h"
 #include "densik/wire/option_names.h"
 #include "densik/wire/response.h"
+#include "densik/wire/solve_request.h"
 #include "stats.h"
 #include "tls_flags.h"
 
@@ -41,8 +40,8 @@ constexpr const char* kToleranceNames[] = {"0.1", "0.2", "0.3", "0.5"};
 
 struct Variant {
   std::string name;
-  densik::Avoidance core;  // sent as densik::wire::ToWire(core)
-  bool uses_obstacles;     // NONE is the paper's obstacle-free row, as in densik-sim
+  densik::Avoidance core;
+  bool uses_obstacles;  // NONE is the paper's obstacle-free row, as in densik-sim
 };
 
 // The p-th percentile by nearest rank, as densik-loadtest reports latencies.
@@ -125,10 +124,11 @@ int main(int argc, char** argv) {
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(64 << 20);
   auto stub = v1::InverseKinematics::NewStub(densik::CreateChannel(server, tls, args));
-  std::vector<std::string> map_ids;
+  std::vector<densik::wire::ObstacleMap> obstacle_maps;
   for (size_t m = 0; m < maps.size(); ++m) {
+    obstacle_maps.emplace_back(maps[m]);
     v1::PutObstacleMapRequest put;
-    *put.mutable_grid() = densik::wire::ToWire(maps[m]);
+    *put.mutable_grid() = obstacle_maps.back().grid();
     v1::PutObstacleMapResponse id;
     const grpc::Status s = stub->PutObstacleMap(Context(30).get(), put, &id);
     if (!s.ok()) {
@@ -136,7 +136,11 @@ int main(int argc, char** argv) {
                    s.error_message().c_str());
       return 1;
     }
-    map_ids.push_back(id.map_id());
+    if (id.map_id() != obstacle_maps.back().id()) {
+      std::fprintf(stderr, "densik-bench-client: the server's map_id for %s is not the client's\n",
+                   map_files[m].c_str());
+      return 1;
+    }
   }
 
   // The in-process reference, only with --verify.
@@ -161,15 +165,16 @@ int main(int argc, char** argv) {
     int converged[4] = {0, 0, 0, 0};
     int free = 0;
     double err_sum = 0.0;
+    densik::wire::SolveSettings settings;
+    settings.avoidance = variant.core;
+    // The paper's pass, whatever the server's default preset: the in-process comparison
+    // (--verify) runs the core Solver.
+    settings.preset = densik::v1::SEARCH_PRESET_FAST;
     for (size_t m = 0; m < maps.size(); ++m) {
       for (const densik::Pose2& target : targets_per_map[m]) {
-        v1::SolveRequest request;
-        densik::wire::ToWire(target, request.mutable_target());
-        request.mutable_options()->set_avoidance(densik::wire::ToWire(variant.core));
-        // The paper's pass, whatever the server's default preset: the in-process comparison
-        // (--verify) runs the core Solver.
-        request.mutable_options()->set_preset(densik::v1::SEARCH_PRESET_FAST);
-        if (variant.uses_obstacles) request.set_map_id(map_ids[m]);
+        const v1::SolveRequest request = densik::wire::MakeSolveRequest(
+            target, variant.uses_obstacles ? obstacle_maps[m] : densik::wire::ObstacleMap(),
+            settings);
         v1::SolveResponse response;
         const Clock::time_point start = Clock::now();
         const grpc::Status s = stub->Solve(Context(10).get(), request, &response);
