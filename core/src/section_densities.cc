@@ -1,6 +1,7 @@
 #include "densik/section_densities.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <numbers>
@@ -143,6 +144,21 @@ int ThreadCount(const DensityBuildOptions& options) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+// Runs build_plane(b) for every bin b, on the build's threads. Each call writes only its own
+// output plane, so the result does not depend on the thread count.
+template <typename BuildPlane>
+void ForEachBinInParallel(int bins, const DensityBuildOptions& options, BuildPlane build_plane) {
+  std::atomic<int> next_bin{0};
+  auto worker = [&] {
+    for (int b = next_bin++; b < bins; b = next_bin++) build_plane(b);
+  };
+  const int threads = std::min(ThreadCount(options), bins);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+}
+
 // rho_out = rho_in * rho_module: the module appended at the distal end of the chain. Every
 // cell of orientation plane b moves by the same offset R(theta_b) * t_s for state s, so each
 // output plane is a sum of shifted, bilinearly weighted copies of input planes. Output planes
@@ -197,45 +213,94 @@ DenseHistogram AppendModule(const DenseHistogram& in, const Module& module,
     }
   };
 
-  std::atomic<int> next_bin{0};
-  auto worker = [&] {
-    for (int b = next_bin++; b < bins; b = next_bin++) build_plane(b);
-  };
-  const int threads = std::min(ThreadCount(options), bins);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  ForEachBinInParallel(bins, options, build_plane);
   return out;
 }
 
+// How one state turns the mass of one input plane: the output bins below and above its new
+// orientation, with their weights (zero for a bin the mass does not reach).
+struct PlaneTurn {
+  std::array<int, 2> bin;
+  std::array<double, 2> weight;
+};
+
 // rho_out = rho_module * rho_in: the module added at the base of the chain (eq. 6 for modules
 // that differ). Each cell's centre is moved by the state's full transform and its mass split
-// among the nearest cells.
+// among the nearest cells and bins. Output planes are built in parallel, each visiting the
+// states, input planes and cells in the same order as a single thread would, so every cell
+// receives the same additions in the same order whatever the thread count.
 DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
-                             const DensityGridSpec& spec) {
+                             const DensityGridSpec& spec, const DensityBuildOptions& options) {
   const int bins = in.bins();
   DenseHistogram out(in.half() + ModuleReachCells(module, spec), bins);
   const double bin_width = BinWidth(spec);
   const int half = in.half();
+  const int in_width = in.width();
+  const int out_width = out.width();
+  const int out_half = out.half();
+
+  std::vector<bool> empty(static_cast<size_t>(bins));
+  for (int b = 0; b < bins; ++b) empty[static_cast<size_t>(b)] = in.PlaneEmpty(b);
+  // turns[s * bins + b]: where state s turns input plane b.
+  std::vector<PlaneTurn> turns;
   for (const ModuleState& state : module.states) {
-    const Pose2& t = state.transform;
-    const double turn_bins = t.theta() / bin_width;
-    const double ox = CellCoordinate(t.x(), spec);
-    const double oy = CellCoordinate(t.y(), spec);
+    const double turn_bins = state.transform.theta() / bin_width;
     for (int b = 0; b < bins; ++b) {
-      if (in.PlaneEmpty(b)) continue;
-      const double* src = in.plane(b);
-      for (int iy = -half; iy <= half; ++iy) {
-        for (int ix = -half; ix <= half; ++ix) {
-          const double mass = src[static_cast<size_t>(iy + half) * in.width() + (ix + half)];
-          if (mass == 0.0) continue;
-          out.Deposit(ox + t.cos_theta() * ix - t.sin_theta() * iy,
-                      oy + t.sin_theta() * ix + t.cos_theta() * iy, b + turn_bins, mass);
+      const Split st = SplitCoordinate(b + turn_bins);
+      turns.push_back(
+          {{out.Wrap(st.whole), out.Wrap(st.whole + 1)}, {1.0 - st.fraction, st.fraction}});
+    }
+  }
+
+  auto build_plane = [&](int out_bin) {
+    double* dst = nullptr;
+    for (size_t s = 0; s < module.states.size(); ++s) {
+      const Pose2& t = module.states[s].transform;
+      const double ox = CellCoordinate(t.x(), spec);
+      const double oy = CellCoordinate(t.y(), spec);
+      for (int b = 0; b < bins; ++b) {
+        if (empty[static_cast<size_t>(b)]) continue;
+        const PlaneTurn& turn = turns[s * static_cast<size_t>(bins) + static_cast<size_t>(b)];
+        std::array<double, 2> wt{};
+        for (int ct = 0; ct < 2; ++ct) {
+          if (turn.bin[ct] == out_bin) wt[ct] = turn.weight[ct];
+        }
+        if (wt[0] == 0.0 && wt[1] == 0.0) continue;
+        if (dst == nullptr) dst = out.plane(out_bin);
+        const double* src = in.plane(b);
+        for (int iy = -half; iy <= half; ++iy) {
+          const double* src_row = src + static_cast<size_t>(iy + half) * in_width;
+          for (int ix = -half; ix <= half; ++ix) {
+            const double mass = src_row[ix + half];
+            if (mass == 0.0) continue;
+            const Split sx = SplitCoordinate(ox + t.cos_theta() * ix - t.sin_theta() * iy);
+            const Split sy = SplitCoordinate(oy + t.sin_theta() * ix + t.cos_theta() * iy);
+            const int hi_x = sx.whole + (sx.fraction > 0.0 ? 1 : 0);
+            const int hi_y = sy.whole + (sy.fraction > 0.0 ? 1 : 0);
+            if (sx.whole < -out_half || hi_x > out_half || sy.whole < -out_half ||
+                hi_y > out_half) {
+              throw std::logic_error("density build: mass pushed outside the histogram box");
+            }
+            double* corner =
+                dst + static_cast<size_t>(sy.whole + out_half) * out_width + (sx.whole + out_half);
+            for (int ct = 0; ct < 2; ++ct) {
+              if (wt[ct] == 0.0) continue;
+              for (int cy = 0; cy < 2; ++cy) {
+                const double wy = cy ? sy.fraction : 1.0 - sy.fraction;
+                if (wy == 0.0) continue;
+                for (int cx = 0; cx < 2; ++cx) {
+                  const double wx = cx ? sx.fraction : 1.0 - sx.fraction;
+                  if (wx == 0.0) continue;
+                  corner[static_cast<size_t>(cy) * out_width + cx] += mass * wt[ct] * wy * wx;
+                }
+              }
+            }
+          }
         }
       }
     }
-  }
+  };
+  ForEachBinInParallel(bins, options, build_plane);
   return out;
 }
 
@@ -255,7 +320,8 @@ DensityFunction BuildChainDensity(const std::vector<Module>& modules, const Dens
   for (const Module& m : modules) identical = identical && m.SameStatesAs(modules.front());
   DenseHistogram h = SingleModule(modules.back(), spec);
   for (size_t i = modules.size() - 1; i-- > 0;) {
-    h = identical ? AppendModule(h, modules[i], spec, options) : PrependModule(modules[i], h, spec);
+    h = identical ? AppendModule(h, modules[i], spec, options)
+                  : PrependModule(modules[i], h, spec, options);
   }
   return Compress(h, spec, options);
 }
@@ -274,7 +340,7 @@ SectionDensities SectionDensities::Build(const Manipulator& manipulator,
     for (int i = p - 3; i >= 0; --i) {
       h = manipulator.identical_modules()
               ? AppendModule(h, manipulator.module(i + 1), spec, options)
-              : PrependModule(manipulator.module(i + 1), h, spec);
+              : PrependModule(manipulator.module(i + 1), h, spec, options);
       after[static_cast<size_t>(i)] = Compress(h, spec, options);
     }
   }

@@ -667,6 +667,45 @@ TEST(MixedSectionsTest, MassOfEachSectionIsTheProductOfTheStateCounts) {
   EXPECT_GT(sections.memory_bytes(), 0u);
 }
 
+// The stored codes, scale, bins and box of every section, exactly.
+void ExpectSameCodes(const SectionDensities& a, const SectionDensities& b) {
+  ASSERT_EQ(a.num_modules(), b.num_modules());
+  for (int i = 0; i + 1 < a.num_modules(); ++i) {
+    const DensityFunction& fa = a.AfterModule(i);
+    const DensityFunction& fb = b.AfterModule(i);
+    EXPECT_EQ(fa.occupied_bins(), fb.occupied_bins()) << "section after module " << i;
+    EXPECT_EQ(fa.min_ix(), fb.min_ix()) << "section after module " << i;
+    EXPECT_EQ(fa.min_iy(), fb.min_iy()) << "section after module " << i;
+    EXPECT_EQ(fa.size_x(), fb.size_x()) << "section after module " << i;
+    EXPECT_EQ(fa.size_y(), fb.size_y()) << "section after module " << i;
+    EXPECT_EQ(fa.mirrored(), fb.mirrored()) << "section after module " << i;
+    EXPECT_EQ(fa.scale(), fb.scale()) << "section after module " << i;
+    EXPECT_TRUE(std::ranges::equal(fa.codes(), fb.codes())) << "section after module " << i;
+  }
+}
+
+// Modules that differ (built by the general convolution, in parallel over output planes),
+// with a 20-degree joint whose turns fall between 6-degree bins, so that mass is split
+// between two output bins.
+TEST(MixedSectionsTest, ThreadCountDoesNotChangeTheCodes) {
+  const std::vector<Module> modules = {
+      MakeRevoluteModule(5, 18 * kDegree, 1.0), MakeRevoluteModule(3, 20 * kDegree, 0.7),
+      MakeRevoluteModule(5, 18 * kDegree, 1.0), MakeRevoluteModule(3, 24 * kDegree, 0.7),
+      MakeRevoluteModule(3, 20 * kDegree, 0.7), MakeRevoluteModule(5, 18 * kDegree, 1.0)};
+  const Manipulator m("mixed-6", modules);
+  ASSERT_FALSE(m.identical_modules());
+  // One orientation bin: both bins a turn splits mass between are the same bin.
+  for (const DensityGridSpec spec : {DensityGridSpec{}, DensityGridSpec{0.1, 1}}) {
+    const SectionDensities one = SectionDensities::Build(m, spec, {.threads = 1});
+    EXPECT_GT(one.AfterModule(0).TotalMass(), 0.0);
+    for (int threads : {2, 3}) {
+      SCOPED_TRACE(::testing::Message()
+                   << spec.orientation_bins << " bins, " << threads << " threads");
+      ExpectSameCodes(one, SectionDensities::Build(m, spec, {.threads = threads}));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace densik
 
