@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <thread>
@@ -70,6 +71,21 @@ class DenseHistogram {
   bool PlaneEmpty(int bin) const {
     const double* p = plane(bin);
     return p == nullptr || std::all_of(p, p + plane_size(), [](double v) { return v == 0.0; });
+  }
+
+  // The largest distance from the origin, in cells, of a cell holding mass.
+  double SupportRadius() const {
+    int64_t largest = 0;
+    for (const std::vector<double>& p : planes_) {
+      if (p.empty()) continue;
+      for (int iy = -half_; iy <= half_; ++iy) {
+        const double* row = p.data() + static_cast<size_t>(iy + half_) * width_;
+        for (int ix = -half_; ix <= half_; ++ix) {
+          if (row[ix + half_] != 0.0) largest = std::max<int64_t>(largest, ix * ix + iy * iy);
+        }
+      }
+    }
+    return std::sqrt(static_cast<double>(largest));
   }
 
   // Adds `mass` at a continuous position given in cells (u, v) and bins (t), split
@@ -232,12 +248,16 @@ struct PlaneTurn {
 DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
                              const DensityGridSpec& spec, const DensityBuildOptions& options) {
   const int bins = in.bins();
-  DenseHistogram out(in.half() + ModuleReachCells(module, spec), bins);
+  // A state moves a cell by at most the module's reach, so the output box only needs to hold
+  // the disc of the input's support grown by it (plus one cell for the bilinear split); the
+  // box of in.half() would hold the input's box instead, and its margin grows every step.
+  const int out_half =
+      static_cast<int>(std::ceil(in.SupportRadius() + CellCoordinate(module.Reach(), spec))) + 1;
+  DenseHistogram out(out_half, bins);
   const double bin_width = BinWidth(spec);
   const int half = in.half();
   const int in_width = in.width();
   const int out_width = out.width();
-  const int out_half = out.half();
 
   std::vector<bool> empty(static_cast<size_t>(bins));
   for (int b = 0; b < bins; ++b) empty[static_cast<size_t>(b)] = in.PlaneEmpty(b);
