@@ -62,6 +62,21 @@ class DenseHistogram {
     if (p.empty()) p.assign(plane_size(), 0.0);
     return p.data();
   }
+  // Makes `storage` the plane of a bin, zeroed; it keeps its capacity when that is enough.
+  void AdoptPlane(int bin, std::vector<double> storage) {
+    storage.assign(plane_size(), 0.0);
+    planes_[static_cast<size_t>(bin)] = std::move(storage);
+  }
+  // The storage of every written plane, leaving the histogram empty.
+  std::vector<std::vector<double>> ReleasePlanes() {
+    std::vector<std::vector<double>> released;
+    for (std::vector<double>& p : planes_) {
+      if (!p.empty()) released.push_back(std::move(p));
+      p = {};
+    }
+    return released;
+  }
+
   // The plane of a bin, or nullptr when nothing was written to it.
   const double* plane(int bin) const {
     const std::vector<double>& p = planes_[static_cast<size_t>(bin)];
@@ -233,6 +248,39 @@ DenseHistogram AppendModule(const DenseHistogram& in, const Module& module,
   return out;
 }
 
+// Plane storage handed from a histogram that is no longer needed to the next one. Each step
+// of the general convolution would otherwise fault in and free a histogram's worth of fresh
+// pages; storage is reserved for the largest plane of the chain so that it is never regrown.
+class PlaneRecycler {
+ public:
+  explicit PlaneRecycler(size_t largest_plane) : largest_plane_(largest_plane) {}
+
+  std::vector<double> Take() {
+    if (spare_.empty()) {
+      std::vector<double> fresh;
+      fresh.reserve(largest_plane_);
+      return fresh;
+    }
+    std::vector<double> storage = std::move(spare_.back());
+    spare_.pop_back();
+    return storage;
+  }
+  void Return(DenseHistogram&& h) {
+    for (std::vector<double>& p : h.ReleasePlanes()) spare_.push_back(std::move(p));
+  }
+
+ private:
+  size_t largest_plane_;
+  std::vector<std::vector<double>> spare_;
+};
+
+// Cells of the largest histogram plane of a chain: the box of every module's reach.
+size_t LargestPlaneCells(const std::vector<Module>& modules, const DensityGridSpec& spec) {
+  size_t half = 0;
+  for (const Module& m : modules) half += static_cast<size_t>(ModuleReachCells(m, spec));
+  return (2 * half + 1) * (2 * half + 1);
+}
+
 // How one state turns the mass of one input plane: the output bins below and above its new
 // orientation, with their weights (zero for a bin the mass does not reach).
 struct PlaneTurn {
@@ -246,7 +294,8 @@ struct PlaneTurn {
 // states, input planes and cells in the same order as a single thread would, so every cell
 // receives the same additions in the same order whatever the thread count.
 DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
-                             const DensityGridSpec& spec, const DensityBuildOptions& options) {
+                             const DensityGridSpec& spec, const DensityBuildOptions& options,
+                             PlaneRecycler* recycler) {
   const int bins = in.bins();
   // A state moves a cell by at most the module's reach, so the output box only needs to hold
   // the disc of the input's support grown by it (plus one cell for the bilinear split); the
@@ -270,6 +319,19 @@ DenseHistogram PrependModule(const Module& module, const DenseHistogram& in,
       turns.push_back(
           {{out.Wrap(st.whole), out.Wrap(st.whole + 1)}, {1.0 - st.fraction, st.fraction}});
     }
+  }
+
+  // The planes the states turn mass into, allocated here since threads may not share the
+  // recycler.
+  std::vector<bool> reached(static_cast<size_t>(bins));
+  for (size_t i = 0; i < turns.size(); ++i) {
+    if (empty[i % static_cast<size_t>(bins)]) continue;
+    for (int ct = 0; ct < 2; ++ct) {
+      if (turns[i].weight[ct] != 0.0) reached[static_cast<size_t>(turns[i].bin[ct])] = true;
+    }
+  }
+  for (int b = 0; b < bins; ++b) {
+    if (reached[static_cast<size_t>(b)]) out.AdoptPlane(b, recycler->Take());
   }
 
   auto build_plane = [&](int out_bin) {
@@ -339,9 +401,15 @@ DensityFunction BuildChainDensity(const std::vector<Module>& modules, const Dens
   bool identical = true;
   for (const Module& m : modules) identical = identical && m.SameStatesAs(modules.front());
   DenseHistogram h = SingleModule(modules.back(), spec);
+  PlaneRecycler recycler(LargestPlaneCells(modules, spec));
   for (size_t i = modules.size() - 1; i-- > 0;) {
-    h = identical ? AppendModule(h, modules[i], spec, options)
-                  : PrependModule(modules[i], h, spec, options);
+    if (identical) {
+      h = AppendModule(h, modules[i], spec, options);
+    } else {
+      DenseHistogram next = PrependModule(modules[i], h, spec, options, &recycler);
+      if (i > 0) recycler.Return(std::move(h));  // the last step frees it instead
+      h = std::move(next);
+    }
   }
   return Compress(h, spec, options);
 }
@@ -357,10 +425,16 @@ SectionDensities SectionDensities::Build(const Manipulator& manipulator,
     // one module to it. With identical modules, adding at the tip equals adding at the base.
     DenseHistogram h = SingleModule(manipulator.module(p - 1), spec);
     after[static_cast<size_t>(p - 2)] = Compress(h, spec, options);
+    PlaneRecycler recycler(LargestPlaneCells(manipulator.modules(), spec));
     for (int i = p - 3; i >= 0; --i) {
-      h = manipulator.identical_modules()
-              ? AppendModule(h, manipulator.module(i + 1), spec, options)
-              : PrependModule(manipulator.module(i + 1), h, spec, options);
+      if (manipulator.identical_modules()) {
+        h = AppendModule(h, manipulator.module(i + 1), spec, options);
+      } else {
+        DenseHistogram next = PrependModule(manipulator.module(i + 1), h, spec, options, &recycler);
+        // The last step frees the input instead, before its output is compressed.
+        if (i > 0) recycler.Return(std::move(h));
+        h = std::move(next);
+      }
       after[static_cast<size_t>(i)] = Compress(h, spec, options);
     }
   }
