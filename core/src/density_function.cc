@@ -59,6 +59,7 @@ struct CellBox {
 std::vector<int> OccupiedBins(const PlaneValues& value, int bins, int size_y, CellBox* box) {
   std::vector<int> occupied;
   for (int b = 0; b < bins; ++b) {
+    if (value.planes[static_cast<size_t>(b)] == nullptr) continue;  // most bins of a comb
     bool any = false;
     for (int iy = 0; iy < size_y; ++iy) {
       for (int ix = 0; ix < value.size_x; ++ix) {
