@@ -10,16 +10,16 @@
 #include <vector>
 
 #include "densik/se2.h"
+#include "density_grid.h"
 
 namespace densik {
 namespace {
 
-// The estimate follows where the build (density.cc) moves mass, with the same snapping of
+// The estimate follows where the build (section_densities.cc) moves mass, with the same snapping of
 // fractions and the same coordinates, but tracks per orientation bin only a convex bound of
 // the cells that may hold mass: its support function h(u) = max over the cells of u . c, in
 // kDirections directions, in cell units. A convex bound does not inflate when a module turns
 // it, as a box would at every module of a long chain.
-constexpr double kSnap = 1e-9;
 constexpr double kPi = std::numbers::pi;
 // Every 3 degrees: turns by multiples of 3 degrees (6-degree bins, 18-degree joints) map the
 // directions onto each other exactly. A multiple of 4, so that +-x and +-y are among them.
@@ -28,22 +28,8 @@ constexpr double kDirectionStep = 2.0 * kPi / kDirections;
 // Following costs bins x directions x states; beyond this the square bound is used.
 constexpr double kMaxFollowedWork = 2e8;
 
-struct Split {
-  int64_t whole;
-  double fraction;
-};
-
-Split SplitCoordinate(double u) {
-  double whole = std::floor(u);
-  double fraction = u - whole;
-  if (fraction < kSnap) {
-    fraction = 0.0;
-  } else if (fraction > 1.0 - kSnap) {
-    whole += 1.0;
-    fraction = 0.0;
-  }
-  return {static_cast<int64_t>(whole), fraction};
-}
+using Split = internal::Split<int64_t>;
+Split SplitCoordinate(double u) { return internal::SplitCoordinate<int64_t>(u); }
 
 // The whole cells a bilinear deposit at u reaches: one, or two when u has a fraction.
 int DepositCells(double u, int64_t cells[2]) {

@@ -19,29 +19,8 @@ using internal::BinWidth;
 using internal::ValidateSpec;
 
 constexpr double kPi = std::numbers::pi;
-// Fractions this close to a whole cell or bin are snapped to it, so that transforms which land
-// exactly on a cell or bin centre (18-degree joints on 6-degree bins) do not smear a rounding
-// error's worth of mass into the neighbouring bin, which would fill the empty teeth of the
-// orientation comb.
-constexpr double kSnap = 1e-9;
-
-// A whole number of cells (or bins) plus the fraction beyond it, in [0, 1).
-struct Split {
-  int whole;
-  double fraction;
-};
-
-Split SplitCoordinate(double u) {
-  double whole = std::floor(u);
-  double fraction = u - whole;
-  if (fraction < kSnap) {
-    fraction = 0.0;
-  } else if (fraction > 1.0 - kSnap) {
-    whole += 1.0;
-    fraction = 0.0;
-  }
-  return {static_cast<int>(whole), fraction};
-}
+using Split = internal::Split<int>;
+inline Split SplitCoordinate(double u) { return internal::SplitCoordinate<int>(u); }
 
 // A histogram over the square box [-half, half]^2 of cells and every orientation bin, in
 // double precision while it is being built. Planes are allocated when first written: a chain
