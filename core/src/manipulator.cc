@@ -29,10 +29,15 @@ bool Manipulator::ValidStates(std::span<const int> states) const {
 }
 
 std::vector<Pose2> Manipulator::ForwardKinematics(std::span<const int> states) const {
+  return ForwardKinematics(states, base_);
+}
+
+std::vector<Pose2> Manipulator::ForwardKinematics(std::span<const int> states,
+                                                  const Pose2& base) const {
   if (!ValidStates(states)) throw std::invalid_argument("forward kinematics: invalid states");
   std::vector<Pose2> frames;
   frames.reserve(states.size());
-  Pose2 frame = base_;
+  Pose2 frame = base;
   for (size_t i = 0; i < states.size(); ++i) {
     frame = frame * modules_[i].states[static_cast<size_t>(states[i])].transform;
     frames.push_back(frame);

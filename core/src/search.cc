@@ -100,7 +100,7 @@ Solution FoundSolution(const Manipulator& manipulator, const std::vector<int>& s
                        const Pose2& target, const SolveOptions& options) {
   Solution s;
   s.states = states;
-  s.frames = manipulator.ForwardKinematics(states);
+  s.frames = manipulator.ForwardKinematics(states, options.base.value_or(manipulator.base()));
   s.end_effector = s.frames.back();
   s.error = PoseError(s.end_effector, target, options.length_scale_squared);
   s.collision_free = true;
@@ -120,6 +120,7 @@ class Searcher::Run {
         target_(target),
         obstacles_(obstacles),
         options_(options),
+        base_(options.solve.base.value_or(searcher.manipulator_.base())),
         p_(searcher.manipulator_.num_modules()),
         tol_(options.solve.tolerance),
         l2_(options.solve.length_scale_squared),
@@ -144,7 +145,7 @@ class Searcher::Run {
   bool DepthFirst(const ObstacleField* obstacles, int64_t node_budget, bool ordered) {
     ordered_ = ordered;
     exhausted_ = false;
-    const Pose2 base = s_.manipulator_.base();
+    const Pose2 base = base_;
     if (!MayReach(0, base)) {
       exhausted_ = true;
       return false;
@@ -214,7 +215,7 @@ class Searcher::Run {
   bool Beam(int width) {
     const size_t w = static_cast<size_t>(width);
     const size_t p = static_cast<size_t>(p_);
-    const Pose2 base = s_.manipulator_.base();
+    const Pose2 base = base_;
     if (!MayReach(0, base)) {
       exhausted_ = true;
       return false;
@@ -301,6 +302,7 @@ class Searcher::Run {
   bool exhausted() const { return exhausted_; }
   bool timed_out() const { return timed_out_; }
   int64_t nodes() const { return nodes_; }
+  const Pose2& base() const { return base_; }
 
  private:
   // The paper's score of module i in `state` (proximal frame `proximal`, distal `distal`):
@@ -414,6 +416,7 @@ class Searcher::Run {
   const Pose2 target_;
   const ObstacleField* obstacles_;
   const SearchOptions& options_;
+  const Pose2 base_;  // the options' base, or the manipulator's
   const int p_;
   const double tol_;
   const double l2_;
@@ -485,7 +488,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   bool found = false;
   switch (options.mode) {
     case SearchMode::kGreedy:
-      if (!run.MayReach(0, manipulator_.base())) return finish(Verdict::kUnreachable);
+      if (!run.MayReach(0, run.base())) return finish(Verdict::kUnreachable);
       return finish(Verdict::kNotFound);
     case SearchMode::kBeam:
       found = run.Beam(options.beam_width);
@@ -493,7 +496,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
         adopt(run.states());
         return finish(Verdict::kConverged);
       }
-      if (!run.MayReach(0, manipulator_.base())) return finish(Verdict::kUnreachable);
+      if (!run.MayReach(0, run.base())) return finish(Verdict::kUnreachable);
       return finish(Verdict::kNotFound);
     case SearchMode::kDepthFirst:
       break;

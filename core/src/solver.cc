@@ -77,6 +77,10 @@ void ValidateSolveInputs(const Pose2& target, const ObstacleField* obstacles,
   if (!std::isfinite(target.x()) || !std::isfinite(target.y()) || !std::isfinite(target.theta())) {
     throw std::invalid_argument("solve: target must be finite");
   }
+  if (options.base && (!std::isfinite(options.base->x()) || !std::isfinite(options.base->y()) ||
+                       !std::isfinite(options.base->theta()))) {
+    throw std::invalid_argument("solve: base must be finite");
+  }
   if (!(options.tolerance >= 0.0)) throw std::invalid_argument("solve: tolerance must be >= 0");
   for (const double w : {options.weights.a, options.weights.b, options.weights.c}) {
     if (!(w >= 0.0) || !std::isfinite(w)) {
@@ -253,7 +257,7 @@ Solution Solver::Solve(const Pose2& target, const ObstacleField* obstacles,
   Solution solution;
   solution.states.resize(static_cast<size_t>(p));
   solution.frames.resize(static_cast<size_t>(p));
-  Pose2 frame = manipulator_.base();
+  Pose2 frame = options.base.value_or(manipulator_.base());
   Scratch& scratch = ThreadScratch(max_states_);
   // No obstacle factor exceeds max_factor: counts are whole numbers, so a positive strength is
   // at least the smallest positive weight in use.

@@ -35,6 +35,8 @@ class Manipulator {
   /// Distal frame of every module, base first, in the world frame.
   /// @throws std::invalid_argument when `states` is not valid.
   std::vector<Pose2> ForwardKinematics(std::span<const int> states) const;
+  /// As above, the first module attached to `base` instead of the manipulator's base.
+  std::vector<Pose2> ForwardKinematics(std::span<const int> states, const Pose2& base) const;
 
   /// World-frame end-effector pose (the last module's distal frame).
   Pose2 EndEffector(std::span<const int> states) const;

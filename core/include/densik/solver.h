@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "densik/manipulator.h"
@@ -24,6 +25,10 @@ struct SolveOptions {
   SectorWeights weights;
   /// L^2 of eq. 15.
   double length_scale_squared = kDefaultLengthScaleSquared;
+  /// The arm's base in the world (map) frame for this query, e.g. an arm on a mobile robot;
+  /// unset: the manipulator's. Densities are relative to the base, so moving it rebuilds
+  /// nothing; obstacles, frames and the end pose stay in the world frame.
+  std::optional<Pose2> base;
 };
 
 /// The answer to one inverse-kinematics query.
@@ -59,7 +64,8 @@ class Solver {
   /// @param target desired end-effector pose (world frame).
   /// @param obstacles the obstacle field prepared for this manipulator, or nullptr for free
   ///        space.
-  /// @throws std::invalid_argument on a non-finite target, a negative tolerance or an obstacle
+  /// @throws std::invalid_argument on a non-finite target or base, a negative tolerance or an
+  /// obstacle
   ///         field prepared for another number of modules.
   Solution Solve(const Pose2& target, const ObstacleField* obstacles = nullptr,
                  const SolveOptions& options = {}) const;
