@@ -23,7 +23,7 @@ target_include_directories(densik_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(densik_service PUBLIC DENSIK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(densik_service
   PUBLIC densik::core densik::proto densik::wire gRPC::grpc++ fmt::fmt prometheus-cpp::core
-  PRIVATE gRPC::grpc++_reflection OpenSSL::Crypto prometheus-cpp::pull spdlog::spdlog
+  PRIVATE densik::io gRPC::grpc++_reflection OpenSSL::Crypto prometheus-cpp::pull spdlog::spdlog
           Threads::Threads)
 
 add_executable(densik-server main.cc)

@@ -67,6 +67,13 @@ void Engine::Publish(std::unique_ptr<const Catalog> catalog) {
 
 namespace {
 
+// The manipulator's own settings where the request leaves them to the server: its tolerance
+// (unless the request set one) and its L^2.
+void ApplyArmSettings(const ArmSettings& settings, bool tolerance_set, SolveOptions* options) {
+  if (!tolerance_set) options->tolerance = settings.tolerance;
+  options->length_scale_squared = settings.length_scale_squared;
+}
+
 grpc::Status NotServing() {
   return wire::MakeError(grpc::StatusCode::UNAVAILABLE, wire::ErrorReason::kNotServing,
                          "densities are not resident yet; retry when health is SERVING");
@@ -98,10 +105,12 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
       out->reset();
       return grpc::Status::OK;
     case ObstacleSpec::Kind::kInlineGrid:
-      *out = std::make_shared<const ObstacleField>(manipulator.manipulator, std::move(*spec.grid));
+      *out = std::make_shared<const ObstacleField>(manipulator.manipulator, std::move(*spec.grid),
+                                                   manipulator.settings.sectors);
       return grpc::Status::OK;
     case ObstacleSpec::Kind::kMapId:
-      *out = maps_.Field(spec.map_id, manipulator.manipulator, outside_occupied);
+      *out = maps_.Field(spec.map_id, manipulator.manipulator, manipulator.settings.sectors,
+                         outside_occupied);
       if (*out == nullptr) {
         const std::string id = wire::ToHex(spec.map_id);
         return wire::MakeError(grpc::StatusCode::NOT_FOUND, wire::ErrorReason::kMapNotFound,
@@ -121,7 +130,7 @@ void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                       v1::SolveResponse* response) {
   const SearchResult result = manipulator.searcher().Search(target, obstacles, options);
   const v1::Outcome outcome =
-      wire::ClassifyOutcome(result, target, manipulator.manipulator, options.solve.tolerance);
+      wire::ClassifyOutcome(result, target, manipulator.manipulator, options.solve);
   outcome_counters_[outcome]->Increment();
   wire::FromSearchResult(result, outcome, response);
 }
@@ -139,6 +148,7 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
   }
   const LoadedManipulator* manipulator = nullptr;
   if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
+  ApplyArmSettings(manipulator->settings, query.tolerance_set, &query.options.solve);
   try {
     std::shared_ptr<const ObstacleField> obstacles;
     if (grpc::Status s =
@@ -157,6 +167,7 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
 grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job) {
   if (grpc::Status s = wire::ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
   if (grpc::Status s = Lookup(job->query.manipulator, &job->manipulator); !s.ok()) return s;
+  ApplyArmSettings(job->manipulator->settings, job->query.tolerance_set, &job->query.options.solve);
   try {
     return ResolveObstacles(job->query.obstacles, *job->manipulator, job->query.outside_occupied,
                             &job->obstacles);
@@ -265,7 +276,8 @@ grpc::Status Engine::GetManipulator(const v1::GetManipulatorRequest& request,
                                     v1::Manipulator* response) const {
   const LoadedManipulator* m = nullptr;
   if (grpc::Status s = Lookup(request.name(), &m); !s.ok()) return s;
-  wire::FromManipulator(m->manipulator, m->densities, m == catalog()->Find(""), response);
+  wire::FromManipulator(m->manipulator, m->settings, m->length_unit, m->densities,
+                        m == catalog()->Find(""), response);
   return grpc::Status::OK;
 }
 
@@ -274,7 +286,8 @@ grpc::Status Engine::ListManipulators(v1::ListManipulatorsResponse* response) co
   if (c == nullptr) return NotServing();
   bool first = true;
   for (const auto& m : c->manipulators()) {
-    wire::FromManipulator(m->manipulator, m->densities, first, response->add_manipulators());
+    wire::FromManipulator(m->manipulator, m->settings, m->length_unit, m->densities, first,
+                          response->add_manipulators());
     first = false;
   }
   return grpc::Status::OK;

@@ -16,6 +16,7 @@
 #include <prometheus/counter.h>
 #include <prometheus/registry.h>
 
+#include "densik/arm_model.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/reach.h"
@@ -35,14 +36,20 @@ using wire::ObstacleSpec;
 using wire::RequestLimits;
 using wire::SolveQuery;
 
-/// A manipulator with its section densities, solver and searchers. Not movable: the solver
-/// and the searchers refer to the other members.
+/// A manipulator with its settings, section densities, solver and searchers. Not movable: the
+/// solver and the searchers refer to the other members.
 struct LoadedManipulator {
-  LoadedManipulator(Manipulator m, SectionDensities d)
-      : manipulator(std::move(m)),
+  /// The densities must be built with arm.settings.density.
+  LoadedManipulator(ArmModel arm, SectionDensities d)
+      : manipulator(std::move(arm.manipulator)),
+        settings(arm.settings),
+        length_unit(std::move(arm.length_unit)),
         densities(std::move(d)),
         solver(manipulator, densities),
         plain_searcher(manipulator, densities) {}
+  /// A manipulator with the defaults scaled to its modules (MakeArmModel).
+  LoadedManipulator(Manipulator m, SectionDensities d)
+      : LoadedManipulator(MakeArmModel(std::move(m)), std::move(d)) {}
   LoadedManipulator(const LoadedManipulator&) = delete;
   LoadedManipulator& operator=(const LoadedManipulator&) = delete;
 
@@ -58,6 +65,8 @@ struct LoadedManipulator {
   size_t reach_bytes() const { return has_reach_table() ? reach_->memory_bytes() : 0; }
 
   const Manipulator manipulator;
+  const ArmSettings settings;     ///< Density grid, default tolerance, sectors, L^2.
+  const std::string length_unit;  ///< "m" for arms from files, empty for built-in ones.
   const SectionDensities densities;
   const Solver solver;
   const Searcher plain_searcher;
@@ -68,7 +77,8 @@ struct LoadedManipulator {
   std::atomic<const Searcher*> table_searcher_{nullptr};
 };
 
-/// The manipulators a server holds; the first added is the default. Immutable once published.
+/// The manipulators a server holds; the first added is the default (ListManipulators lists it
+/// first). Immutable once published.
 class Catalog {
  public:
   void Add(std::unique_ptr<LoadedManipulator> manipulator);

@@ -84,9 +84,22 @@ void AddFlags(CLI::App& app, ServerOptions& o) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--manipulators", o.config.manipulators,
-                 "manipulators to hold, the first the default (paper-P, 2 <= P <= 32)")
+                 "built-in manipulators to hold (paper-P, 2 <= P <= 32); the first is the "
+                 "default unless --default-manipulator says otherwise; with --manipulator-file "
+                 "and without this flag, none")
       ->delimiter(',')
       ->capture_default_str();
+  app.add_option("--manipulator-file", o.config.manipulator_files,
+                 "a manipulator description file (YAML, docs/MANIPULATORS.md) whose arm to "
+                 "hold too (repeatable); the first file's arm is the default when no built-in "
+                 "one is held");
+  app.add_option("--default-manipulator", o.config.default_manipulator,
+                 "name of the default manipulator (of requests that name none)");
+  app.add_option("--max-density-bytes", o.config.max_density_bytes,
+                 "largest estimated memory of the densities of one --manipulator-file arm; a "
+                 "larger grid is refused before anything is built")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical or off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
@@ -251,5 +264,9 @@ int main(int argc, char** argv) {
   ServerOptions options;
   AddFlags(app, options);
   CLI11_PARSE(app, argc, argv);
+  // Arms from files replace the built-in default unless built-in ones are asked for too.
+  if (app.count("--manipulators") == 0 && !options.config.manipulator_files.empty()) {
+    options.config.manipulators.clear();
+  }
   return Run(options);
 }

@@ -46,6 +46,7 @@ bool MapRegistry::Contains(const Digest& id) const {
 
 std::shared_ptr<const ObstacleField> MapRegistry::Field(const Digest& id,
                                                         const Manipulator& manipulator,
+                                                        const SectorSpec& sectors,
                                                         bool outside_occupied) {
   const FieldKey key{manipulator.name(), outside_occupied};
   std::shared_ptr<const OccupancyGrid> grid;
@@ -61,8 +62,10 @@ std::shared_ptr<const ObstacleField> MapRegistry::Field(const Digest& id,
   // Prepare without the lock: two threads may both prepare the same field; the first to
   // insert wins and both answers are identical.
   auto field = std::make_shared<const ObstacleField>(
-      manipulator, OccupancyGrid(grid->origin(), grid->resolution(), grid->width(), grid->height(),
-                                 grid->cells(), outside_occupied));
+      manipulator,
+      OccupancyGrid(grid->origin(), grid->resolution(), grid->width(), grid->height(),
+                    grid->cells(), outside_occupied),
+      sectors);
   const size_t field_bytes = field->memory_bytes();
   std::lock_guard lock(mutex_);
   auto it = index_.find(id);

@@ -40,11 +40,16 @@ class MapRegistry {
   /// Whether the registry holds a map.
   bool Contains(const Digest& id) const;
 
-  /// The obstacle field of a map prepared for a manipulator, built on first use (outside the
-  /// lock) and kept with the map; nullptr when the registry does not hold the map. Marks the
-  /// map as recently used. The manipulator must outlive the registry and keep its name.
+  /// The obstacle field of a map prepared for a manipulator with its sectors, built on first
+  /// use (outside the lock) and kept with the map; nullptr when the registry does not hold the
+  /// map. Marks the map as recently used. Fields are kept by manipulator name: a name always
+  /// comes with the same manipulator and sectors.
   std::shared_ptr<const ObstacleField> Field(const Digest& id, const Manipulator& manipulator,
-                                             bool outside_occupied);
+                                             const SectorSpec& sectors, bool outside_occupied);
+  std::shared_ptr<const ObstacleField> Field(const Digest& id, const Manipulator& manipulator,
+                                             bool outside_occupied) {
+    return Field(id, manipulator, SectorSpec{}, outside_occupied);
+  }
 
   struct Stats {
     size_t maps = 0;

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "densik/io/manipulator_file.h"
 #include "engine.h"
 #include "health.h"
 #include "metrics.h"
@@ -63,10 +64,64 @@ Manipulator MakeNamedManipulator(const std::string& name) {
                               "' (known: paper-P for P modules, 2 <= P <= 32)");
 }
 
+namespace {
+
+// The arms of the files, read whole and checked against each other and the built-in names.
+std::vector<io::ManipulatorFile> ReadManipulatorFiles(const ServerConfig& config) {
+  io::ManipulatorFileLimits limits;
+  limits.max_density_bytes = config.max_density_bytes;
+  std::vector<io::ManipulatorFile> files;
+  for (const std::string& path : config.manipulator_files) {
+    files.push_back(io::ReadManipulatorFile(path, limits));
+  }
+  io::CheckDistinctNames(files);
+  for (const io::ManipulatorFile& file : files) {
+    const std::string& name = file.arm.manipulator.name();
+    if (std::find(config.manipulators.begin(), config.manipulators.end(), name) !=
+        config.manipulators.end()) {
+      throw io::FileError(file.name_location, "name",
+                          "'" + name + "' is also a built-in manipulator (--manipulators)");
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+std::vector<ArmModel> ConfiguredArms(const ServerConfig& config) {
+  std::vector<ArmModel> arms;
+  for (const std::string& name : config.manipulators) {
+    if (std::any_of(arms.begin(), arms.end(),
+                    [&](const ArmModel& a) { return a.manipulator.name() == name; })) {
+      throw std::invalid_argument("manipulator '" + name + "' named twice (--manipulators)");
+    }
+    arms.push_back(MakeArmModel(MakeNamedManipulator(name)));
+  }
+  for (io::ManipulatorFile& file : ReadManipulatorFiles(config)) {
+    arms.push_back(std::move(file.arm));
+  }
+  if (arms.empty()) throw std::invalid_argument("no manipulator configured");
+  if (!config.default_manipulator.empty()) {
+    auto it = std::find_if(arms.begin(), arms.end(), [&](const ArmModel& a) {
+      return a.manipulator.name() == config.default_manipulator;
+    });
+    if (it == arms.end()) {
+      throw std::invalid_argument("--default-manipulator: no manipulator named '" +
+                                  config.default_manipulator + "' is configured");
+    }
+    std::rotate(arms.begin(), it, it + 1);  // the default first, the others in order
+  }
+  return arms;
+}
+
 Server::Server(ServerConfig config) : config_(std::move(config)) {
-  if (config_.manipulators.empty()) throw std::invalid_argument("no manipulator configured");
-  for (const std::string& name : config_.manipulators) {
-    manipulators_.push_back(MakeNamedManipulator(name));
+  arms_ = ConfiguredArms(config_);
+  // Grids are checked padded for the widest sectors of any arm.
+  SectorSpec& widest = config_.limits.widest_sectors;
+  widest = SectorSpec{0.0, 0.0};
+  for (const ArmModel& arm : arms_) {
+    widest.b_arm = std::max(widest.b_arm, arm.settings.sectors.b_arm);
+    widest.c_arm = std::max(widest.c_arm, arm.settings.sectors.c_arm);
   }
   config_.threads = ResolveThreads(config_.threads);
   if (!config_.metrics_listen.empty()) {
@@ -187,9 +242,10 @@ int Server::metrics_port() const {
 
 void Server::LoadDensities() {
   auto catalog = std::make_unique<Catalog>();
-  const DensityGridSpec spec;
   const DensityBuildOptions build{.threads = config_.threads};
-  for (const Manipulator& manipulator : manipulators_) {
+  for (const ArmModel& arm : arms_) {
+    const Manipulator& manipulator = arm.manipulator;
+    const DensityGridSpec& spec = arm.settings.density;
     DensityOrigin origin;
     origin.manipulator = manipulator.name();
     const auto start = std::chrono::steady_clock::now();
@@ -214,7 +270,7 @@ void Server::LoadDensities() {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     origin.bytes = densities->memory_bytes();
     origins_.push_back(origin);
-    catalog->Add(std::make_unique<LoadedManipulator>(manipulator, std::move(*densities)));
+    catalog->Add(std::make_unique<LoadedManipulator>(arm, std::move(*densities)));
   }
   const Catalog* published = catalog.get();
   engine_->Publish(std::move(catalog));
@@ -235,13 +291,28 @@ void Server::LoadDensities() {
   }
 }
 
+namespace {
+
+// The reachability table's defaults scaled with the arm, like its other settings, so that the
+// searches can use the table at the arm's tolerance and L^2.
+ReachTableOptions ReachOptionsFor(const LoadedManipulator& m) {
+  const double scale = LengthScale(m.manipulator);
+  ReachTableOptions options;
+  options.cell_size *= scale;
+  options.tolerance = std::max(options.tolerance * scale, m.settings.tolerance);
+  options.length_scale_squared = m.settings.length_scale_squared;
+  return options;
+}
+
+}  // namespace
+
 double Server::BuildReachTables(std::stop_token stop) {
   const auto start = std::chrono::steady_clock::now();
   const Catalog* catalog = engine_->catalog();
   if (catalog == nullptr) throw std::logic_error("server: BuildReachTables before LoadDensities");
   for (const auto& m : catalog->manipulators()) {
     const auto one = std::chrono::steady_clock::now();
-    ReachTable table = ReachTable::Build(m->manipulator, {}, stop);
+    ReachTable table = ReachTable::Build(m->manipulator, ReachOptionsFor(*m), stop);
     const size_t bytes = table.memory_bytes();
     m->AttachReachTable(std::move(table));
     spdlog::info("reachability table for {} ready: {:.1f} MiB in {:.3f} s", m->manipulator.name(),

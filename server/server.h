@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "densik/arm_model.h"
 #include "densik/wire/request_limits.h"
 #include "densik/wire/service_name.h"
 #include "density_cache.h"
@@ -46,8 +47,16 @@ struct ServerConfig {
   std::string metrics_listen = "127.0.0.1:9464";
   bool reflection = true;
   TlsConfig tls;  ///< No file: plaintext.
-  /// Manipulators to hold, the first the default: "paper-P" for P in 2..32.
+  /// Built-in manipulators to hold: "paper-P" for P in 2..32.
   std::vector<std::string> manipulators = {"paper-17"};
+  /// Manipulator description files (docs/MANIPULATORS.md) whose arms are held too, after
+  /// the built-in ones.
+  std::vector<std::string> manipulator_files;
+  /// The default manipulator's name; empty: the first built-in one, else the first file's.
+  std::string default_manipulator;
+  /// Largest estimated memory of one file's density functions; a file over it is refused
+  /// before anything is built.
+  size_t max_density_bytes = size_t{1} << 30;
 };
 
 /// How one manipulator's densities became resident.
@@ -63,10 +72,17 @@ struct DensityOrigin {
 /// Parses a manipulator name ("paper-P"). @throws std::invalid_argument on an unknown name.
 Manipulator MakeNamedManipulator(const std::string& name);
 
+/// The arms a configuration names: the built-in ones, then those of the files, the default
+/// moved first. @throws io::FileError on a bad file (naming file, line and key) or a name
+/// given twice; std::invalid_argument on an unknown built-in name, a name given twice among
+/// them, no manipulator at all or an unknown default.
+std::vector<ArmModel> ConfiguredArms(const ServerConfig& config);
+
 class Server {
  public:
   /// @throws std::invalid_argument on a bad configuration (e.g. unknown manipulator, a TLS
-  ///         file that cannot be used, a malformed metrics address).
+  ///         file that cannot be used, a malformed metrics address); io::FileError on a bad
+  ///         manipulator file (ConfiguredArms).
   explicit Server(ServerConfig config);
   ~Server();
   Server(const Server&) = delete;
@@ -109,7 +125,7 @@ class Server {
   void StartMetricsEndpoint();
 
   ServerConfig config_;
-  std::vector<Manipulator> manipulators_;
+  std::vector<ArmModel> arms_;
   std::shared_ptr<RefreshedRegistry> metrics_;
   std::unique_ptr<ServiceMetrics> service_metrics_;
   std::unique_ptr<Engine> engine_;

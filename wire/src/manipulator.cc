@@ -4,7 +4,8 @@
 
 namespace densik::wire {
 
-void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
+void FromManipulator(const Manipulator& manipulator, const ArmSettings& settings,
+                     const std::string& length_unit, const SectionDensities& densities,
                      bool is_default, v1::Manipulator* out) {
   out->set_name(manipulator.name());
   ToWire(manipulator.base(), out->mutable_base());
@@ -26,6 +27,11 @@ void FromManipulator(const Manipulator& manipulator, const SectionDensities& den
   out->mutable_density_grid()->set_orientation_bins(densities.spec().orientation_bins);
   out->set_density_bytes(densities.memory_bytes());
   out->set_is_default(is_default);
+  out->set_length_unit(length_unit);
+  out->set_default_tolerance(settings.tolerance);
+  out->mutable_sector_arms()->set_b_arm(settings.sectors.b_arm);
+  out->mutable_sector_arms()->set_c_arm(settings.sectors.c_arm);
+  out->set_length_scale_squared(settings.length_scale_squared);
 }
 
 }  // namespace densik::wire

@@ -64,6 +64,21 @@ grpc::Status ToObstacles(const Request& request, const RequestLimits& limits, bo
   return Invalid("obstacles", "unknown oneof case");
 }
 
+// The optional base shared by SolveRequest and SolveBatchRequest.
+template <typename Request>
+grpc::Status ToBase(const Request& request, SolveOptions* out) {
+  out->base.reset();
+  if (!request.has_base()) return grpc::Status::OK;
+  Pose2 base;
+  if (grpc::Status s = ToPoseNamed(
+          request.base(), [] { return std::string("base"); }, &base);
+      !s.ok()) {
+    return s;
+  }
+  out->base = base;
+  return grpc::Status::OK;
+}
+
 }  // namespace
 
 grpc::Status ToPose(const v1::Pose2D& pose, std::string_view field, Pose2* out) {
@@ -95,8 +110,7 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   }
   // ObstacleField pads the grid by its widest sector arm on every side: a very fine
   // resolution turns a small grid into a huge padded one.
-  const SectorSpec sectors;
-  const double pad = ObstacleField::PadCells(sectors, grid.resolution());
+  const double pad = ObstacleField::PadCells(limits.widest_sectors, grid.resolution());
   const double padded = (grid.width() + 2.0 * pad + 2.0) * (grid.height() + 2.0 * pad + 2.0);
   if (padded > static_cast<double>(limits.max_grid_cells)) {
     return OverLimit(field + ".resolution",
@@ -217,6 +231,8 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
       !s.ok()) {
     return s;
   }
+  out->tolerance_set = request.options().has_tolerance();
+  if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
 }
 
@@ -246,6 +262,8 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
       !s.ok()) {
     return s;
   }
+  out->tolerance_set = request.options().has_tolerance();
+  if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
 }
 

@@ -9,11 +9,12 @@
 namespace densik::wire {
 
 v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
-                            const Manipulator& manipulator, double tolerance) {
+                            const Manipulator& manipulator, const SolveOptions& options) {
   const Solution& solution = result.solution;
-  const double distance =
-      std::hypot(target.x() - manipulator.base().x(), target.y() - manipulator.base().y());
-  if (distance > manipulator.Reach() + tolerance || result.verdict == Verdict::kUnreachable) {
+  const Pose2& base = options.base ? *options.base : manipulator.base();
+  const double distance = std::hypot(target.x() - base.x(), target.y() - base.y());
+  if (distance > manipulator.Reach() + options.tolerance ||
+      result.verdict == Verdict::kUnreachable) {
     return v1::OUTCOME_UNREACHABLE;
   }
   if (solution.converged) return v1::OUTCOME_CONVERGED;

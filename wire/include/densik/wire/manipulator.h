@@ -2,14 +2,19 @@
 // ListManipulators).
 #pragma once
 
+#include <string>
+
+#include "densik/arm_model.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 
 namespace densik::wire {
 
-/// Describes a manipulator and its densities.
-void FromManipulator(const Manipulator& manipulator, const SectionDensities& densities,
+/// Describes a manipulator, its settings (tolerance, sectors, L^2), its length unit and its
+/// densities.
+void FromManipulator(const Manipulator& manipulator, const ArmSettings& settings,
+                     const std::string& length_unit, const SectionDensities& densities,
                      bool is_default, v1::Manipulator* out);
 
 }  // namespace densik::wire

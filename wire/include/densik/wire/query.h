@@ -25,8 +25,12 @@ struct SolveQuery {
   std::string manipulator;  ///< Empty = the default.
   Pose2 target;
   ObstacleSpec obstacles;
-  SearchOptions options;  ///< The preset resolved, explicit parameters applied.
+  /// The preset resolved, explicit parameters applied; options.solve.base the request's base.
+  SearchOptions options;
   bool outside_occupied = false;
+  /// Whether the request set a tolerance; if not, the manipulator's default applies
+  /// (options.solve.tolerance holds the paper's until then).
+  bool tolerance_set = false;
 };
 
 /// A validated SolveBatchRequest.
@@ -36,6 +40,7 @@ struct BatchQuery {
   ObstacleSpec obstacles;
   SearchOptions options;
   bool outside_occupied = false;
+  bool tolerance_set = false;
 };
 
 }  // namespace densik::wire

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "densik/search.h"
+#include "densik/sectors.h"
 
 namespace densik::wire {
 
@@ -25,6 +26,8 @@ struct RequestLimits {
   /// Most SolveStream calls open at once (over all clients); one more is refused with
   /// RESOURCE_EXHAUSTED.
   int max_streams = 256;
+  /// The widest sectors of the server's manipulators: a grid is checked padded for them.
+  SectorSpec widest_sectors;
 };
 
 }  // namespace densik::wire

@@ -23,7 +23,8 @@ namespace densik::wire {
 grpc::Status ToPose(const v1::Pose2D& pose, std::string_view field, Pose2* out);
 
 /// Validates and converts a grid: finite origin, finite resolution > 0, width * height within
-/// the cell limit, and so the grid padded by the sector arms (RESOURCE_EXHAUSTED), and equal to
+/// the cell limit, and so the grid padded by the limits' widest sector arms
+/// (RESOURCE_EXHAUSTED), and equal to
 /// the number of cell bytes.
 grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
                     const RequestLimits& limits, bool outside_occupied, OccupancyGrid* out);
@@ -37,6 +38,9 @@ grpc::Status ToSearchOptions(const v1::SolveOptions& options, const RequestLimit
 /// Parses a map id: 64 lowercase hexadecimal digits.
 grpc::Status ToMapId(const std::string& map_id, const std::string& field, Digest* out);
 
+/// The request's fields, its base (optional, finite: "base.theta: must be finite") in
+/// out->options.solve.base. An unset tolerance leaves the paper's 0.2 with
+/// out->tolerance_set false: the manipulator's default is the caller's to apply.
 grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& limits,
                           SolveQuery* out);
 

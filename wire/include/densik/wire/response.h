@@ -14,9 +14,10 @@
 namespace densik::wire {
 
 /// The outcome of a search (OUTCOME_UNREACHABLE when the target position lies farther from
-/// the base than the reach plus the tolerance, or the search proved it unreachable).
+/// the base than the reach plus the tolerance, or the search proved it unreachable). The base
+/// is the options' (SolveOptions::base), else the manipulator's.
 v1::Outcome ClassifyOutcome(const SearchResult& result, const Pose2& target,
-                            const Manipulator& manipulator, double tolerance);
+                            const Manipulator& manipulator, const SolveOptions& options);
 
 /// Fills a response from a solution and its outcome.
 void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveResponse* out);
