@@ -19,6 +19,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "densik/client.h"
 #include "densik/map_digest.h"
@@ -101,7 +102,8 @@ struct SolveArgs {
   uint64_t seed = 1000;
   bool inline_map = false;
   std::string avoidance = "ABC";
-  double tolerance = densik::kDefaultTolerance;
+  std::optional<double> tolerance;  // unset: the manipulator's default
+  std::vector<double> base;         // empty: the manipulator's; else x, y, theta
   std::string manipulator;
   bool outside_occupied = false;
   std::string svg_file;
@@ -122,6 +124,7 @@ bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveA
   if (model.ok()) {
     base = densik::wire::FromWire(model.manipulator.base());
   }
+  if (!a.base.empty()) base = densik::Pose2(a.base[0], a.base[1], a.base[2]);
   const densik::Solution& s = result.solution;
   const densik::viz::ArmFigure figure{
       grid,
@@ -152,6 +155,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   settings.manipulator = a.manipulator;
   settings.avoidance = densik::wire::AvoidanceFromName(a.avoidance);
   settings.tolerance = a.tolerance;
+  if (!a.base.empty()) settings.base = densik::Pose2(a.base[0], a.base[1], a.base[2]);
   settings.outside_occupied = a.outside_occupied;
   settings.preset = densik::wire::SearchPresetFromName(a.preset);
   settings.search_mode = densik::wire::SearchModeFromName(a.mode);
@@ -186,7 +190,7 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
                 {"collision_free", s.collision_free},
                 {"first_colliding_module", s.first_colliding_module},
                 {"error", s.error},
-                {"tolerance", a.tolerance},
+                {"tolerance", a.tolerance ? json(*a.tolerance) : json(nullptr)},
                 {"end_effector", PoseJson(s.end_effector)},
                 {"states", s.states},
                 {"frames", frames},
@@ -199,8 +203,10 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
     return kOk;
   }
   std::cout << "target      " << PoseText(target) << "\n";
-  std::printf("outcome     %s (error %.4f, tolerance %g, %s)\n",
-              densik::OutcomeName(result.outcome), s.error, a.tolerance,
+  char tolerance[64] = "the arm's default tolerance";
+  if (a.tolerance) std::snprintf(tolerance, sizeof(tolerance), "tolerance %g", *a.tolerance);
+  std::printf("outcome     %s (error %.4f, %s, %s)\n", densik::OutcomeName(result.outcome), s.error,
+              tolerance,
               s.collision_free
                   ? "collision-free"
                   : ("module " + std::to_string(s.first_colliding_module) + " collides").c_str());
@@ -253,7 +259,11 @@ int RunInfo(const GlobalOptions& g, const std::string& name) {
            {"base", {{"x", m.base().x()}, {"y", m.base().y()}, {"theta", m.base().theta()}}},
            {"cell_size", m.density_grid().cell_size()},
            {"orientation_bins", m.density_grid().orientation_bins()},
-           {"density_bytes", m.density_bytes()}});
+           {"density_bytes", m.density_bytes()},
+           {"length_unit", m.length_unit()},
+           {"default_tolerance", m.default_tolerance()},
+           {"sector_arms", {{"b", m.sector_arms().b_arm()}, {"c", m.sector_arms().c_arm()}}},
+           {"length_scale_squared", m.length_scale_squared()}});
     }
     std::cout << json{{"server", g.server}, {"manipulators", out}}.dump(2) << "\n";
     return kOk;
@@ -266,9 +276,13 @@ int RunInfo(const GlobalOptions& g, const std::string& name) {
       std::printf("  module 0: %s, %d states\n", m.modules(0).kind().c_str(),
                   m.modules(0).states_size());
     }
-    std::printf("  density grid: cell %.3f, %d orientation bins, %.1f MiB resident\n",
+    std::printf("  length unit: %s\n",
+                m.length_unit().empty() ? "(unit modules)" : m.length_unit().c_str());
+    std::printf("  density grid: cell %g, %d orientation bins, %.1f MiB resident\n",
                 m.density_grid().cell_size(), m.density_grid().orientation_bins(),
                 static_cast<double>(m.density_bytes()) / (1 << 20));
+    std::printf("  default tolerance %g; sector arms B %g, C %g; L^2 %g\n", m.default_tolerance(),
+                m.sector_arms().b_arm(), m.sector_arms().c_arm(), m.length_scale_squared());
   }
   return kOk;
 }
@@ -350,9 +364,15 @@ void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
   solve_cmd->add_option("--avoidance", solve.avoidance, "NONE, A, AB or ABC")
       ->capture_default_str()
       ->check(CLI::IsMember(densik::wire::AvoidanceNames()));
-  solve_cmd->add_option("--tolerance", solve.tolerance, "convergence tolerance (eq. 15)")
-      ->capture_default_str()
+  solve_cmd
+      ->add_option("--tolerance", solve.tolerance,
+                   "convergence tolerance (eq. 15; default: the manipulator's)")
       ->check(CLI::NonNegativeNumber);
+  solve_cmd
+      ->add_option("--base", solve.base,
+                   "the arm's base x,y,theta in the map frame (default: the manipulator's)")
+      ->delimiter(',')
+      ->expected(3);
   solve_cmd->add_option("--manipulator", solve.manipulator, "manipulator name (default: server's)");
   solve_cmd->add_flag("--outside-occupied", solve.outside_occupied,
                       "space outside the grid counts as occupied");

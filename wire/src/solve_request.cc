@@ -21,7 +21,7 @@ void FillMap(const ObstacleMap& map, Request* request) {
 
 void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
   out->set_avoidance(ToWire(settings.avoidance));
-  out->set_tolerance(settings.tolerance);
+  if (settings.tolerance) out->set_tolerance(*settings.tolerance);
   out->set_outside_occupied(settings.outside_occupied);
   out->set_preset(settings.preset);
   out->set_search_mode(settings.search_mode);
@@ -43,6 +43,7 @@ v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,
   ToWire(target, request.mutable_target());
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
+  if (settings.base) ToWire(*settings.base, request.mutable_base());
   return request;
 }
 
@@ -54,6 +55,7 @@ v1::SolveBatchRequest MakeSolveBatchRequest(std::span<const Pose2> targets, cons
   for (const Pose2& target : targets) ToWire(target, request.add_targets());
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
+  if (settings.base) ToWire(*settings.base, request.mutable_base());
   return request;
 }
 

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "densik/se2.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
 #include "densik/v1/inverse_kinematics.pb.h"
@@ -15,8 +16,13 @@ namespace densik::wire {
 struct SolveSettings {
   std::string manipulator;  ///< Empty = the server's default manipulator.
   Avoidance avoidance = Avoidance::kABC;
-  double tolerance = kDefaultTolerance;  ///< On the error of eq. 15, length units; >= 0.
-  bool outside_occupied = false;         ///< Whether space outside the grid is occupied.
+  /// On the error of eq. 15, length units; >= 0. Unset: the manipulator's default
+  /// (Manipulator.default_tolerance; 0.2 for the built-in arms).
+  std::optional<double> tolerance;
+  bool outside_occupied = false;  ///< Whether space outside the grid is occupied.
+  /// The arm's base in the map frame for these solves (an arm on a mobile robot); unset: the
+  /// manipulator's.
+  std::optional<Pose2> base;
   /// Search preset: UNSPECIFIED = the server's default (see densik-server --default-preset).
   v1::SearchPreset preset = v1::SEARCH_PRESET_UNSPECIFIED;
   /// UNSPECIFIED = the preset's mode.
