@@ -16,6 +16,7 @@ add_executable(densik_core_tests
   module_kinds_test.cc
   arm_model_test.cc
   density_memory_test.cc
+  base_override_test.cc
 )
 target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE

@@ -1,0 +1,136 @@
+// SolveOptions::base: the arm's base per query. Moving the base, the target and the obstacles
+// by one rigid motion (a rotation by a multiple of 90 degrees, which permutes a grid's cells
+// exactly, and a translation) gives the same states, with frames moved by that motion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+#include "densik/collision.h"
+#include "densik/density.h"
+#include "densik/manipulator.h"
+#include "densik/obstacle_map.h"
+#include "densik/search.h"
+#include "densik/sectors.h"
+#include "densik/solver.h"
+
+namespace densik {
+namespace {
+
+// A grid with a few blocks of occupied cells in front of the arm.
+OccupancyGrid BlockGrid() {
+  const int width = 80, height = 64;
+  std::vector<uint8_t> cells(static_cast<size_t>(width * height), 0);
+  for (auto [x0, y0] : {std::pair{20, 40}, {45, 10}, {60, 45}}) {
+    for (int y = y0; y < y0 + 5; ++y) {
+      for (int x = x0; x < x0 + 4; ++x) cells[static_cast<size_t>(y * width + x)] = 1;
+    }
+  }
+  return OccupancyGrid(Eigen::Vector2d(-1.0, -3.0), 0.125, width, height, cells, false);
+}
+
+// The grid moved by a rotation of quarter_turns * 90 degrees about the world origin, then by
+// (tx, ty): each cell lands exactly on a cell of the new grid.
+OccupancyGrid Moved(const OccupancyGrid& g, int quarter_turns, double tx, double ty) {
+  OccupancyGrid grid = g;
+  for (int q = 0; q < quarter_turns; ++q) {
+    // (x, y) -> (-y, x): cell (i, j) becomes (H - 1 - j, i) of a grid H wide and W high.
+    const int w = grid.width(), h = grid.height();
+    std::vector<uint8_t> cells(grid.cells().size());
+    for (int j = 0; j < h; ++j) {
+      for (int i = 0; i < w; ++i) {
+        cells[static_cast<size_t>(i * h + (h - 1 - j))] =
+            grid.cells()[static_cast<size_t>(j * w + i)];
+      }
+    }
+    const Eigen::Vector2d origin(-(grid.origin().y() + h * grid.resolution()), grid.origin().x());
+    grid = OccupancyGrid(origin, grid.resolution(), h, w, cells, false);
+  }
+  return OccupancyGrid(grid.origin() + Eigen::Vector2d(tx, ty), grid.resolution(), grid.width(),
+                       grid.height(), grid.cells(), false);
+}
+
+class BaseOverrideTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    arm_ = new Manipulator(MakePaperManipulator(6));
+    densities_ = new SectionDensities(SectionDensities::Build(*arm_));
+  }
+  static void TearDownTestSuite() {
+    delete densities_;
+    delete arm_;
+  }
+  static std::vector<Pose2> Targets() {
+    std::vector<Pose2> targets;
+    for (double x = 2.0; x <= 5.5; x += 0.7) {
+      for (double y = -2.5; y <= 2.5; y += 0.9) targets.emplace_back(x, y, 0.3 * y);
+    }
+    return targets;
+  }
+  static Manipulator* arm_;
+  static SectionDensities* densities_;
+};
+Manipulator* BaseOverrideTest::arm_ = nullptr;
+SectionDensities* BaseOverrideTest::densities_ = nullptr;
+
+TEST_F(BaseOverrideTest, MovingBaseTargetAndGridTogetherGivesTheSameStates) {
+  const Solver solver(*arm_, *densities_);
+  const Searcher searcher(*arm_, *densities_);
+  const OccupancyGrid grid = BlockGrid();
+  const ObstacleField field(*arm_, grid);
+  int compared = 0;
+  for (int quarter_turns : {0, 1, 2, 3}) {
+    const double tx = 2.5, ty = -1.25;
+    const Pose2 motion(tx, ty, quarter_turns * std::numbers::pi / 2.0);
+    const OccupancyGrid moved_grid = Moved(grid, quarter_turns, tx, ty);
+    const ObstacleField moved_field(*arm_, moved_grid);
+    SolveOptions moved;
+    moved.base = motion;
+    for (const Pose2& target : Targets()) {
+      const Pose2 moved_target = motion * target;
+      const Solution a = solver.Solve(target, &field);
+      const Solution b = solver.Solve(moved_target, &moved_field, moved);
+      ASSERT_EQ(a.states, b.states) << "quarter turns " << quarter_turns;
+      // Independently: forward kinematics from the given base, error, collisions.
+      const std::vector<Pose2> frames = arm_->ForwardKinematics(b.states, motion);
+      for (size_t k = 0; k < frames.size(); ++k) {
+        EXPECT_NEAR(b.frames[k].x(), frames[k].x(), 1e-9);
+        EXPECT_NEAR(b.frames[k].y(), frames[k].y(), 1e-9);
+        const Pose2 expected = motion * a.frames[k];
+        EXPECT_NEAR(b.frames[k].x(), expected.x(), 1e-9);
+        EXPECT_NEAR(b.frames[k].y(), expected.y(), 1e-9);
+      }
+      EXPECT_NEAR(b.error, PoseError(frames.back(), moved_target, kDefaultLengthScaleSquared),
+                  1e-12);
+      // The collision test of the same arm built with its base at `motion`.
+      const Manipulator based(arm_->name(), arm_->modules(), motion);
+      EXPECT_EQ(b.first_colliding_module, FirstCollidingModule(moved_grid, based, b.states));
+      EXPECT_EQ(a.first_colliding_module, b.first_colliding_module);
+      EXPECT_EQ(a.converged, b.converged);
+
+      SearchOptions search = PresetOptions(SearchPreset::kBalanced);
+      const SearchResult sa = searcher.Search(target, &field, search);
+      search.solve.base = motion;
+      const SearchResult sb = searcher.Search(moved_target, &moved_field, search);
+      EXPECT_EQ(sa.solution.states, sb.solution.states);
+      EXPECT_EQ(sa.verdict, sb.verdict);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST_F(BaseOverrideTest, UnsetBaseIsTheManipulatorsAndANonFiniteOneIsRefused) {
+  const Solver solver(*arm_, *densities_);
+  SolveOptions options;
+  options.base = arm_->base();
+  EXPECT_EQ(solver.Solve(Pose2(4, 1, 0)).states,
+            solver.Solve(Pose2(4, 1, 0), nullptr, options).states);
+  options.base = Pose2(0, std::nan(""), 0);
+  EXPECT_THROW(solver.Solve(Pose2(4, 1, 0), nullptr, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace densik
