@@ -11,15 +11,17 @@ add_executable(densik_integration_tests
   shutdown_test.cc
   search_service_test.cc
   error_details_test.cc
+  manipulator_files_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
-  densik::service densik::proto densik::core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+  densik::service densik::proto densik::core densik::io OpenSSL::Crypto GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_integration_tests PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
+  DENSIK_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/manipulators"
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>")
 add_dependencies(densik_integration_tests densik-server)
 
 densik_add_gtests(EXECUTABLE densik_integration_tests PREFIX integration
   NAMES ServiceTest ServiceMetricsTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
-        ErrorDetailsTest
+        ErrorDetailsTest ManipulatorFilesTest ManipulatorFilesConfigTest MovingBaseTest
   TIMEOUT 300 LABELS integration)
