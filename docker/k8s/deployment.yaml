@@ -55,6 +55,8 @@ spec:
             # - --tls-cert=/etc/densik/tls/server.pem
             # - --tls-key=/etc/densik/tls/server.key
             # - --tls-client-ca=/etc/densik/tls/ca.pem
+            # An arm of your own (docs/MANIPULATORS.md): a ConfigMap mounted as a volume.
+            # - --manipulator-file=/etc/densik/arms/arm.yaml
           ports:
             - name: grpc
               containerPort: 50051
