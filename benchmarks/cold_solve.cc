@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
       densik::SectionDensities::Build(manipulator, {}, build);
   const densik::Solver solver(manipulator, densities);
   const densik::ObstacleField field(manipulator,
-                                    densik::LoadMapServerMap(data_dir + "/map_1000.yaml"));
+                                    densik::io::LoadMapServerMap(data_dir + "/map_1000.yaml"));
   std::vector<densik::Pose2> targets;
   for (const densik::Pose2& t : densik::LoadTargetsCsv(data_dir + "/targets.csv")) {
     if (!field.grid().OccupiedAt(t.translation())) targets.push_back(t);

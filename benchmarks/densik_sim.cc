@@ -16,6 +16,7 @@
 
 #include "densik/collision.h"
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/obstacle_map.h"
@@ -110,7 +111,7 @@ std::vector<Workload> LoadWorkloads(const SimOptions& o) {
       o.targets_file.empty() ? PaperTargets() : densik::LoadTargetsCsv(o.targets_file);
   std::vector<Workload> workloads;
   for (const std::string& file : o.map_files) {
-    workloads.push_back({file, densik::LoadMapServerMap(file), {}});
+    workloads.push_back({file, densik::io::LoadMapServerMap(file), {}});
   }
   for (int i = 0; i < o.circle_fields; ++i) {
     const uint64_t seed = o.seed + static_cast<uint64_t>(i);

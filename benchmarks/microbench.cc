@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/reach.h"
@@ -22,7 +23,8 @@ struct Fixture {
   densik::SectionDensities densities = densik::SectionDensities::Build(manipulator);
   densik::Solver solver{manipulator, densities};
   densik::ObstacleField field{
-      manipulator, densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml")};
+      manipulator,
+      densik::io::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml")};
   std::vector<densik::Pose2> targets;
   Fixture() {
     for (const densik::Pose2& t :

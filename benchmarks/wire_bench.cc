@@ -13,6 +13,7 @@
 
 #include "densik/client.h"
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
@@ -31,7 +32,7 @@ struct Answers {
     const densik::Solver solver(manipulator, densities);
     const densik::ObstacleField field(
         manipulator,
-        densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
+        densik::io::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
     const std::vector<densik::Pose2> targets =
         densik::LoadTargetsCsv(std::string(DENSIK_BENCH_DATA_DIR) + "/targets.csv");
     for (size_t k = 0; k < 1000; ++k) {
@@ -97,7 +98,7 @@ BENCHMARK(BM_BatchAnswerRoundTrip)->Unit(benchmark::kMicrosecond);
 // A map_id request as the client library sends it: map_1000 by id, ABC, the fast preset.
 densik::ObstacleMap ById() {
   return densik::ObstacleMap(
-      densik::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
+      densik::io::LoadMapServerMap(std::string(DENSIK_BENCH_DATA_DIR) + "/map_1000.yaml"));
 }
 densik::SolveSettings Fast() {
   densik::SolveSettings settings;

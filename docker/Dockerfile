@@ -17,7 +17,7 @@ FROM ${DEBIAN_IMAGE} AS builder
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       g++ cmake ninja-build pkg-config \
-      libyaml-cpp-dev \
+      libyaml-cpp-dev libpng-dev \
       libeigen3-dev libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc \
       libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev \
  && rm -rf /var/lib/apt/lists/*
@@ -61,7 +61,7 @@ FROM ${DEBIAN_IMAGE} AS runtime
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libprometheus-cpp-core1.0 \
-      libprometheus-cpp-pull1.0 libssl3 \
+      libprometheus-cpp-pull1.0 libssl3 libpng16-16 \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin \
  && groupadd --system --gid 10001 densik \

@@ -8,6 +8,7 @@ PACKAGES=(
   libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes of clang (scripts/fuzz.sh)
   libeigen3-dev
   libyaml-cpp-dev  # manipulator description files (io/)
+  libpng-dev  # PNG map images (io/)
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libssl-dev prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -27,9 +27,7 @@ MapRegistry::PutResult MapRegistry::Put(const OccupancyGrid& grid) {
   if (result.bytes > capacity_bytes_) return result;
   Entry entry;
   entry.id = result.id;
-  entry.grid = std::make_shared<const OccupancyGrid>(grid.origin(), grid.resolution(), grid.width(),
-                                                     grid.height(), grid.cells(),
-                                                     /*outside_occupied=*/false);
+  entry.grid = std::make_shared<const OccupancyGrid>(grid.WithOutsideOccupied(false));
   entry.bytes = result.bytes;
   lru_.push_front(std::move(entry));
   index_[result.id] = lru_.begin();
@@ -60,9 +58,8 @@ std::shared_ptr<const ObstacleField> MapRegistry::Field(const Digest& id,
   }
   // Prepare without the lock: two threads may both prepare the same field; the first to
   // insert wins and both answers are identical.
-  auto field = std::make_shared<const ObstacleField>(
-      manipulator, OccupancyGrid(grid->origin(), grid->resolution(), grid->width(), grid->height(),
-                                 grid->cells(), outside_occupied));
+  auto field = std::make_shared<const ObstacleField>(manipulator,
+                                                     grid->WithOutsideOccupied(outside_occupied));
   const size_t field_bytes = field->memory_bytes();
   std::lock_guard lock(mutex_);
   auto it = index_.find(id);

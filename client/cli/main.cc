@@ -21,8 +21,8 @@
 #include <string>
 
 #include "densik/client.h"
+#include "densik/io/map_file.h"
 #include "densik/map_digest.h"
-#include "densik/map_io.h"
 #include "densik/viz/arm_figure.h"
 #include "densik/wire/geometry.h"
 #include "densik/wire/option_names.h"
@@ -137,7 +137,7 @@ bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveA
 int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::optional<densik::OccupancyGrid> grid;
   try {
-    if (!a.map_file.empty()) grid = densik::LoadMapServerMap(a.map_file);
+    if (!a.map_file.empty()) grid = densik::io::LoadMapServerMap(a.map_file);
     if (a.circles >= 0) grid = densik::tools::CircleFieldGrid(a.circles, a.seed);
   } catch (const std::exception& e) {
     std::cerr << "densik-cli: " << e.what() << "\n";
@@ -291,7 +291,7 @@ int RunHealth(const GlobalOptions& g) {
 int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismatch) {
   std::optional<densik::ObstacleMap> map;
   try {
-    map.emplace(densik::LoadMapServerMap(file));
+    map.emplace(densik::io::LoadMapServerMap(file));
   } catch (const std::exception& e) {
     std::cerr << "densik-cli: " << e.what() << "\n";
     return kLocalError;

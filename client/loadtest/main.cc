@@ -16,6 +16,7 @@
 
 #include "config.h"
 #include "densik/client.h"
+#include "densik/io/map_file.h"
 #include "densik/map_io.h"
 #include "densik/wire/option_names.h"
 #include "grid_source.h"
@@ -115,8 +116,8 @@ int Fail(int code, const std::string& message) {
 
 // The obstacles of --map, --map-inline or --circles, if any.
 std::optional<densik::OccupancyGrid> LoadGrid(const Config& config) {
-  if (!config.map_file.empty()) return densik::LoadMapServerMap(config.map_file);
-  if (!config.map_inline_file.empty()) return densik::LoadMapServerMap(config.map_inline_file);
+  if (!config.map_file.empty()) return densik::io::LoadMapServerMap(config.map_file);
+  if (!config.map_inline_file.empty()) return densik::io::LoadMapServerMap(config.map_inline_file);
   if (config.circles >= 0) return densik::tools::CircleFieldGrid(config.circles, config.seed);
   return std::nullopt;
 }

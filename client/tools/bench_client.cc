@@ -19,6 +19,7 @@
 
 #include "densik/client.h"
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
     tls = tls_flags.Load();
     const std::vector<densik::Pose2> targets = densik::LoadTargetsCsv(targets_file);
     for (const std::string& file : map_files) {
-      maps.push_back(densik::LoadMapServerMap(file));
+      maps.push_back(densik::io::LoadMapServerMap(file));
       std::vector<densik::Pose2> free_targets;  // targets in an occupied cell are skipped
       for (const densik::Pose2& t : targets) {
         if (limit > 0 && static_cast<int>(free_targets.size()) >= limit) break;

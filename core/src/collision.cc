@@ -93,12 +93,29 @@ struct GridSegment {
   bool inside_box;  // both endpoints within the closed grid rectangle
 };
 
+// A world point in cell units of a rotated grid: R(-yaw) (p - origin) / resolution.
+template <typename Real>
+void RotatedToGrid(const OccupancyGrid& grid, Real x, Real y, Real* u, Real* v) {
+  const Real inv = Real{1} / grid.resolution();
+  const Real dx = x - grid.origin().x(), dy = y - grid.origin().y();
+  const Real c = std::cos(grid.yaw()), s = std::sin(grid.yaw());
+  *u = (c * dx + s * dy) * inv;
+  *v = (c * dy - s * dx) * inv;
+}
+
 GridSegment ToGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const double inv = 1.0 / grid.resolution();
-  GridSegment s{SnapToLine((a.x() - grid.origin().x()) * inv),
-                SnapToLine((a.y() - grid.origin().y()) * inv),
-                SnapToLine((b.x() - grid.origin().x()) * inv),
-                SnapToLine((b.y() - grid.origin().y()) * inv), false};
+  GridSegment s{0, 0, 0, 0, false};
+  if (grid.yaw() == 0.0) {
+    const double inv = 1.0 / grid.resolution();
+    s = {SnapToLine((a.x() - grid.origin().x()) * inv),
+         SnapToLine((a.y() - grid.origin().y()) * inv),
+         SnapToLine((b.x() - grid.origin().x()) * inv),
+         SnapToLine((b.y() - grid.origin().y()) * inv), false};
+  } else {
+    RotatedToGrid(grid, a.x(), a.y(), &s.u0, &s.v0);
+    RotatedToGrid(grid, b.x(), b.y(), &s.u1, &s.v1);
+    s = {SnapToLine(s.u0), SnapToLine(s.v0), SnapToLine(s.u1), SnapToLine(s.v1), false};
+  }
   auto in = [&](double u, double v) {
     return u >= 0.0 && v >= 0.0 && u <= grid.width() && v <= grid.height();
   };
@@ -167,6 +184,12 @@ bool OnGrid(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Ve
     return ClipToGrid(s.u0, s.v0, s.u1, s.v1, grid, out);
   }
   using Real = long double;
+  if (grid.yaw() != 0.0) {
+    Real u0, v0, u1, v1;
+    RotatedToGrid<Real>(grid, a.x(), a.y(), &u0, &v0);
+    RotatedToGrid<Real>(grid, b.x(), b.y(), &u1, &v1);
+    return ClipToGrid(u0, v0, u1, v1, grid, out);
+  }
   const Real inv = Real{1} / grid.resolution();
   return ClipToGrid(
       (Real{a.x()} - grid.origin().x()) * inv, (Real{a.y()} - grid.origin().y()) * inv,

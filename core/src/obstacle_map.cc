@@ -11,17 +11,21 @@
 namespace densik {
 
 OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int width, int height,
-                             std::vector<uint8_t> cells, bool outside_occupied)
+                             std::vector<uint8_t> cells, bool outside_occupied, double yaw)
     : origin_(origin),
       resolution_(resolution),
       width_(width),
       height_(height),
       outside_occupied_(outside_occupied),
+      yaw_(yaw == 0.0 ? 0.0 : yaw),
+      cos_yaw_(std::cos(yaw)),
+      sin_yaw_(std::sin(yaw)),
       cells_(std::move(cells)) {
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw std::invalid_argument("occupancy grid: resolution must be positive and finite");
   }
   if (!origin.allFinite()) throw std::invalid_argument("occupancy grid: origin must be finite");
+  if (!std::isfinite(yaw)) throw std::invalid_argument("occupancy grid: yaw must be finite");
   if (width < 0 || height < 0) {
     throw std::invalid_argument("occupancy grid: width and height must not be negative");
   }
@@ -32,7 +36,7 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int widt
 }
 
 Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
-  const Eigen::Vector2d u = (p - origin_) / resolution_;
+  const Eigen::Vector2d u = GridCoordinates(p);
   // Saturated to the int range: a cell index beyond it (a far point, or an origin near the
   // double range) is outside the grid either way, and the conversion would be undefined.
   auto index = [](double x) {
@@ -49,7 +53,7 @@ Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
 }
 
 bool OccupancyGrid::OccupiedAt(const Eigen::Vector2d& p) const {
-  const Eigen::Vector2d u = (p - origin_) / resolution_;
+  const Eigen::Vector2d u = GridCoordinates(p);
   // Points far outside would overflow an int; they are outside the grid either way.
   if (!(u.x() >= 0.0 && u.y() >= 0.0 && u.x() < width_ && u.y() < height_)) {
     return outside_occupied_;
@@ -58,7 +62,10 @@ bool OccupancyGrid::OccupiedAt(const Eigen::Vector2d& p) const {
 }
 
 Eigen::Vector2d OccupancyGrid::CellCenter(int ix, int iy) const {
-  return origin_ + resolution_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+  const Eigen::Vector2d u = resolution_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+  if (yaw_ == 0.0) return origin_ + u;
+  return origin_ +
+         Eigen::Vector2d(cos_yaw_ * u.x() - sin_yaw_ * u.y(), sin_yaw_ * u.x() + cos_yaw_ * u.y());
 }
 
 int64_t OccupancyGrid::CountOccupied() const {
@@ -79,7 +86,7 @@ void AppendLittleEndian(std::vector<uint8_t>& out, T value) {
 
 std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double resolution,
                                         uint32_t width, uint32_t height,
-                                        std::span<const uint8_t> cells) {
+                                        std::span<const uint8_t> cells, double yaw) {
   constexpr std::string_view kTag = "densik.v1.OccupancyGrid\n";
   std::vector<uint8_t> out(kTag.begin(), kTag.end());
   out.reserve(kTag.size() + 3 * sizeof(double) + 2 * sizeof(uint32_t) + cells.size());
@@ -87,13 +94,14 @@ std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double
   AppendLittleEndian(out, width);
   AppendLittleEndian(out, height);
   for (uint8_t cell : cells) out.push_back(cell != 0 ? 1 : 0);
+  if (yaw != 0.0) AppendLittleEndian(out, yaw);
   return out;
 }
 
 std::vector<uint8_t> CanonicalGridBytes(const OccupancyGrid& grid) {
   return CanonicalGridBytes(grid.origin().x(), grid.origin().y(), grid.resolution(),
                             static_cast<uint32_t>(grid.width()),
-                            static_cast<uint32_t>(grid.height()), grid.cells());
+                            static_cast<uint32_t>(grid.height()), grid.cells(), grid.yaw());
 }
 
 OccupancyGrid RasterizeCircles(std::span<const Circle> circles, Eigen::Vector2d origin,

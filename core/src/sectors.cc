@@ -88,6 +88,8 @@ ObstacleField::ObstacleField(const Manipulator& manipulator, OccupancyGrid grid,
                              const SectorSpec& spec)
     : grid_(std::move(grid)),
       inv_resolution_(1.0 / grid_.resolution()),
+      cos_yaw_(std::cos(grid_.yaw())),
+      sin_yaw_(std::sin(grid_.yaw())),
       b_arm_cells_(ArmCells(spec.b_arm, grid_.resolution())),
       c_arm_cells_(ArmCells(spec.c_arm, grid_.resolution())),
       pad_(PadCells(spec, grid_.resolution())),
@@ -256,8 +258,8 @@ void ObstacleField::MakeClearance() {
 }
 
 bool ObstacleField::Clear(const Eigen::Vector2d& centre, double radius_cells) const {
-  const double u = (centre.x() - grid_.origin().x()) * inv_resolution_;
-  const double v = (centre.y() - grid_.origin().y()) * inv_resolution_;
+  const Eigen::Vector2d cell = ToCells(centre);
+  const double u = cell.x(), v = cell.y();
   if (!(u >= 0.0 && v >= 0.0 && u < grid_.width() && v < grid_.height())) return false;
   // A point within radius r (Euclidean, hence Chebyshev) of a point of cell c is in a cell at
   // Chebyshev distance at most r + 1 from c; an occupied cell farther than that is out of reach.
@@ -320,10 +322,16 @@ SectorCounts ObstacleField::Count(int module, int state, const Pose2& frame,
     heap_index.resize(n);
     index = heap_index.data();
   }
-  CellIndices(data.x.data() + begin, data.y.data() + begin, n,
-              (frame.x() - grid_.origin().x()) * inv_resolution_ + pad_,
-              (frame.y() - grid_.origin().y()) * inv_resolution_ + pad_, frame.cos_theta(),
-              frame.sin_theta(), padded_width_, padded_height_, padded_width_ + 2, index);
+  // The module frame in the grid's frame: its position in cells, its axes turned by -yaw.
+  const Eigen::Vector2d at = ToCells(frame.translation());
+  double c = frame.cos_theta(), s = frame.sin_theta();
+  if (grid_.yaw() != 0.0) {
+    const double c_rot = c * cos_yaw_ + s * sin_yaw_;
+    s = s * cos_yaw_ - c * sin_yaw_;
+    c = c_rot;
+  }
+  CellIndices(data.x.data() + begin, data.y.data() + begin, n, at.x() + pad_, at.y() + pad_, c, s,
+              padded_width_, padded_height_, padded_width_ + 2, index);
   auto sum = [&](const CountGrid& g, uint32_t from, uint32_t to) {
     int total = 0;
     for (uint32_t k = from - begin; k < to - begin; ++k) {

@@ -11,7 +11,7 @@
 
 #include "../common/tcp_sockets.h"
 #include "densik/client.h"
-#include "densik/map_io.h"
+#include "densik/io/map_file.h"
 #include "grid_source.h"
 #include "test_server.h"
 
@@ -62,7 +62,8 @@ void ExpectConsistent(const SolveResult& r, const Pose2& target, double toleranc
 const Pose2 kTarget(10.0, 3.0, 0.5);
 
 ObstacleMap BenchMap() {
-  return ObstacleMap(LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
+  return ObstacleMap(
+      io::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
 }
 
 class ClientTest : public ::testing::Test {

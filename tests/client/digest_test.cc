@@ -5,8 +5,8 @@
 #include <random>
 
 #include "densik/client.h"
+#include "densik/io/map_file.h"
 #include "densik/map_digest.h"
-#include "densik/map_io.h"
 #include "densik/wire/digest.h"
 #include "grid_source.h"
 #include "map_registry.h"
@@ -19,7 +19,7 @@ std::string ServerId(const OccupancyGrid& grid) { return wire::ToHex(wire::GridD
 TEST(MapDigest, EqualsServerDigestOnBenchmarkMaps) {
   for (const char* name : {"map_1000.yaml", "map_1003.yaml"}) {
     const OccupancyGrid grid =
-        LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/" + name);
+        io::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/" + name);
     EXPECT_EQ(GridDigestHex(grid), ServerId(grid)) << name;
     EXPECT_EQ(GridDigestHex(ToProtoGrid(grid)), ServerId(grid)) << name;
   }

@@ -11,8 +11,8 @@
 #include <thread>
 
 #include "../common/tcp_sockets.h"
+#include "densik/io/map_file.h"
 #include "densik/map_digest.h"
-#include "densik/map_io.h"
 #include "run_command.h"
 #include "test_server.h"
 
@@ -65,7 +65,7 @@ TEST_F(ToolsTest, CliSolveJsonWithMapAndFigure) {
   EXPECT_EQ(out["status"], "OK");
   ASSERT_EQ(out["states"].size(), 17u);
   ASSERT_EQ(out["frames"].size(), 17u);
-  EXPECT_EQ(out["map_id"], GridDigestHex(LoadMapServerMap(kMap)));
+  EXPECT_EQ(out["map_id"], GridDigestHex(io::LoadMapServerMap(kMap)));
   EXPECT_TRUE(out["map_uploaded"].get<bool>());
   const json& end = out["end_effector"];
   EXPECT_DOUBLE_EQ(end["x"].get<double>(), out["frames"].back()["x"].get<double>());

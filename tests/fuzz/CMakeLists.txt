@@ -6,7 +6,7 @@ set(DENSIK_FUZZ_TARGETS solve solve_batch put_obstacle_map map_io density_cache)
 set(DENSIK_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(densik_fuzz_support STATIC fuzz_support.cc)
-target_link_libraries(densik_fuzz_support PUBLIC densik::service densik::client densik::core)
+target_link_libraries(densik_fuzz_support PUBLIC densik::service densik::client densik::core densik::io)
 
 foreach(target IN LISTS DENSIK_FUZZ_TARGETS)
   if(DENSIK_BUILD_TESTS)

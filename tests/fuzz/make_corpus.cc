@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_digest.h"
 #include "densik/map_io.h"
@@ -154,8 +155,8 @@ void MapIoSeeds() {
   const std::string t = "map_io";
   const std::string yaml = densik::ReadFile(fs::path(DENSIK_BENCH_DATA_DIR) / "map_1000.yaml");
   // A 40 x 30 crop of the benchmark map's image (its top-left corner), as P5 and as P2.
-  const densik::GrayImage full =
-      densik::ParsePgm(densik::ReadFile(fs::path(DENSIK_BENCH_DATA_DIR) / "map_1000.pgm"));
+  const densik::io::MapImage full = densik::io::DecodeMapImage(
+      densik::ReadFile(fs::path(DENSIK_BENCH_DATA_DIR) / "map_1000.pgm"), "map_1000.pgm");
   const int w = 40, h = 30;
   std::string p5 =
       "P5\n# crop of map_1000\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
@@ -163,7 +164,7 @@ void MapIoSeeds() {
   std::string p5_16 = "P5 " + std::to_string(w) + " " + std::to_string(h) + " 1000\n";
   for (int row = 0; row < h; ++row) {
     for (int col = 0; col < w; ++col) {
-      const uint16_t v = full.pixels[static_cast<size_t>(row) * full.width + col * 4];
+      const uint16_t v = full.samples[static_cast<size_t>(row) * full.width + col * 4];
       p5.push_back(static_cast<char>(v));
       p2 += std::to_string(v) + (col + 1 == w ? "\n" : " ");
       const uint16_t v16 = static_cast<uint16_t>(v * 1000 / 255);

@@ -13,7 +13,7 @@ add_executable(densik_integration_tests
   error_details_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
-  densik::service densik::proto densik::core OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+  densik::service densik::proto densik::core densik::io OpenSSL::Crypto GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_integration_tests PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>")

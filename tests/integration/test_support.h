@@ -16,6 +16,7 @@
 
 #include "densik/collision.h"
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
@@ -80,7 +81,7 @@ inline std::unique_ptr<grpc::ClientContext> Context(double seconds = 30.0) {
 }
 
 inline OccupancyGrid BenchMap(int index) {
-  return LoadMapServerMap(kBenchDir / ("map_" + std::to_string(1000 + index) + ".yaml"));
+  return io::LoadMapServerMap(kBenchDir / ("map_" + std::to_string(1000 + index) + ".yaml"));
 }
 
 inline std::vector<Pose2> BenchTargets() { return LoadTargetsCsv(kBenchDir / "targets.csv"); }

@@ -1,5 +1,6 @@
-# Unit tests of densik_io: the manipulator description files and the examples.
+# Unit tests of densik_io: the manipulator description files, the examples and map_server maps.
 find_package(GTest REQUIRED)
+find_package(PNG REQUIRED)
 include(GoogleTest)
 
 add_executable(densik_io_tests
@@ -7,8 +8,10 @@ add_executable(densik_io_tests
   bad_manipulator_file_test.cc
   paper_file_test.cc
   example_files_test.cc
+  map_file_test.cc
 )
-target_link_libraries(densik_io_tests PRIVATE densik::io densik::core GTest::gtest GTest::gtest_main)
+target_link_libraries(densik_io_tests PRIVATE densik::io densik::core PNG::PNG GTest::gtest
+                      GTest::gtest_main)
 target_compile_definitions(densik_io_tests PRIVATE
   DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   DENSIK_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/manipulators")

@@ -12,6 +12,7 @@
 #include "densik/arm_model.h"
 #include "densik/density.h"
 #include "densik/io/manipulator_file.h"
+#include "densik/io/map_file.h"
 #include "densik/map_io.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
@@ -99,7 +100,7 @@ TEST_F(PaperFile, BuildsTheBuiltInArmsDensities) {
 TEST_F(PaperFile, AnswersTheBenchmarkAsTheBuiltInArm) {
   const Solver from_file(file_->arm.manipulator, *file_densities_);
   const Solver builtin(builtin_->manipulator, *builtin_densities_);
-  const OccupancyGrid grid = LoadMapServerMap(kBench / "map_1000.yaml");
+  const OccupancyGrid grid = io::LoadMapServerMap(kBench / "map_1000.yaml");
   const ObstacleField file_field(file_->arm.manipulator, grid, file_->arm.settings.sectors);
   const ObstacleField builtin_field(builtin_->manipulator, grid);
   const SolveOptions file_options = file_->arm.DefaultSolveOptions();

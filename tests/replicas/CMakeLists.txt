@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 
 add_executable(densik_replica_tests replicas_test.cc)
-target_link_libraries(densik_replica_tests PRIVATE densik::client densik::core GTest::gtest
+target_link_libraries(densik_replica_tests PRIVATE densik::client densik::core densik::io GTest::gtest
                       GTest::gtest_main)
 target_compile_definitions(densik_replica_tests PRIVATE
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>"

@@ -29,6 +29,7 @@
 #include "../common/sanitizers.h"
 #include "../common/server_process.h"
 #include "densik/client.h"
+#include "densik/io/map_file.h"
 #include "densik/map_io.h"
 
 // How long a SIGTERM may take beyond --drain-seconds 5: gRPC's shutdown and the process's
@@ -89,7 +90,7 @@ class ReplicaTest : public ::testing::Test {
       if (i == 0) WaitForCacheFile(30s);
     }
     map_ = densik::ObstacleMap(
-        densik::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
+        densik::io::LoadMapServerMap(std::string(DENSIK_TEST_DATA_DIR) + "/bench/map_1000.yaml"));
     const std::vector<densik::Pose2> all =
         densik::LoadTargetsCsv(std::string(DENSIK_TEST_DATA_DIR) + "/bench/targets.csv");
     for (size_t i = 0; i < all.size(); i += 97) targets_.push_back(all[i]);

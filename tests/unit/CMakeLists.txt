@@ -17,7 +17,7 @@ add_executable(densik_core_tests
   arm_model_test.cc
   density_memory_test.cc
 )
-target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
+target_link_libraries(densik_core_tests PRIVATE densik::core densik::io GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE
   DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)

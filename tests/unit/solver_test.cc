@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 
 #include "densik/density.h"
+#include "densik/io/map_file.h"
 #include "densik/manipulator.h"
-#include "densik/map_io.h"
 #include "densik/obstacle_map.h"
 #include "densik/se2.h"
 #include "densik/sectors.h"
@@ -181,8 +181,8 @@ TEST_F(PaperSolverTest, SolutionsSatisfyTheirInvariantsForEveryVariant) {
   std::vector<Map> maps;
   maps.push_back(
       {"random circles 42", RasterizeCircles(RandomCircleField(42), {-1.0, -6.0}, 0.1, 200, 190)});
-  maps.push_back({"map_1000", LoadMapServerMap(std::filesystem::path(DENSIK_TEST_DATA_DIR) /
-                                               "bench" / "map_1000.yaml")});
+  maps.push_back({"map_1000", io::LoadMapServerMap(std::filesystem::path(DENSIK_TEST_DATA_DIR) /
+                                                   "bench" / "map_1000.yaml")});
   for (const Map& map : maps) {
     const ObstacleField field(manipulator(), map.grid);
     for (Avoidance avoidance : {Avoidance::kNone, Avoidance::kA, Avoidance::kAB, Avoidance::kABC}) {

@@ -1,7 +1,10 @@
 #include "densik/viz/arm_figure.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numbers>
+#include <string>
 
 #include "densik/viz/svg_document.h"
 
@@ -28,9 +31,13 @@ Bounds FigureBounds(const ArmFigure& figure) {
     for (const Pose2& f : arm.frames) b.Extend(f.x(), f.y());
   }
   if (const OccupancyGrid* g = figure.grid; g != nullptr && g->width() > 0) {
-    b.Extend(g->origin().x(), g->origin().y());
-    b.Extend(g->origin().x() + g->resolution() * g->width(),
-             g->origin().y() + g->resolution() * g->height());
+    // The four corners of a grid whose axes may be rotated.
+    const double c = std::cos(g->yaw()), s = std::sin(g->yaw());
+    for (double u : {0.0, g->resolution() * g->width()}) {
+      for (double v : {0.0, g->resolution() * g->height()}) {
+        b.Extend(g->origin().x() + c * u - s * v, g->origin().y() + s * u + c * v);
+      }
+    }
   }
   b.x0 -= 1.0;
   b.y0 -= 1.0;
@@ -41,7 +48,13 @@ Bounds FigureBounds(const ArmFigure& figure) {
 
 // Occupied cells, one rectangle per horizontal run (crisp edges, small files).
 void DrawGrid(SvgDocument& svg, const OccupancyGrid& grid) {
-  svg.BeginGroup("fill=\"#555\" shape-rendering=\"crispEdges\"");
+  std::string attributes = "fill=\"#555\" shape-rendering=\"crispEdges\"";
+  if (grid.yaw() != 0.0) {
+    // Cells drawn in the grid's frame, turned about its origin (world y up: counter-clockwise).
+    attributes += " transform=\"rotate(" + Number(grid.yaw() * 180.0 / std::numbers::pi) + " " +
+                  Number(grid.origin().x()) + " " + Number(grid.origin().y()) + ")\"";
+  }
+  svg.BeginGroup(attributes);
   const double r = grid.resolution();
   for (int iy = 0; iy < grid.height(); ++iy) {
     for (int ix = 0; ix < grid.width();) {

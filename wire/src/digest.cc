@@ -85,7 +85,7 @@ std::string GridDigestHex(const v1::OccupancyGrid& grid) {
   const auto* cells = reinterpret_cast<const uint8_t*>(grid.cells().data());
   return ToHex(Sha256Of(CanonicalGridBytes(grid.origin().x(), grid.origin().y(), grid.resolution(),
                                            grid.width(), grid.height(),
-                                           std::span(cells, grid.cells().size()))));
+                                           std::span(cells, grid.cells().size()), grid.yaw())));
 }
 
 }  // namespace densik::wire

@@ -24,6 +24,7 @@ v1::OccupancyGrid ToWire(const OccupancyGrid& grid) {
   out.mutable_origin()->set_x(grid.origin().x());
   out.mutable_origin()->set_y(grid.origin().y());
   out.set_resolution(grid.resolution());
+  out.set_yaw(grid.yaw());
   out.set_width(static_cast<uint32_t>(grid.width()));
   out.set_height(static_cast<uint32_t>(grid.height()));
   out.set_cells(std::string(grid.cells().begin(), grid.cells().end()));

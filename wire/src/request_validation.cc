@@ -81,6 +81,7 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   if (!(grid.resolution() > 0.0)) {
     return Invalid(field + ".resolution", fmt::format("must be > 0, got {}", grid.resolution()));
   }
+  if (grpc::Status s = CheckFinite(grid.yaw(), field + ".yaw"); !s.ok()) return s;
   const uint64_t cells = uint64_t{grid.width()} * uint64_t{grid.height()};
   if (cells > static_cast<uint64_t>(limits.max_grid_cells)) {
     return OverLimit(field,
@@ -112,13 +113,16 @@ grpc::Status ToGrid(const v1::OccupancyGrid& grid, const std::string& field,
   }
   // The far corner must be finite too, or cell coordinates overflow.
   if (!std::isfinite(ox + grid.resolution() * grid.width()) ||
-      !std::isfinite(oy + grid.resolution() * grid.height())) {
+      !std::isfinite(oy + grid.resolution() * grid.height()) ||
+      !std::isfinite(std::abs(ox) + std::abs(oy) +
+                     grid.resolution() * (static_cast<double>(grid.width()) + grid.height()))) {
     return Invalid(field, "origin + resolution * size is not finite");
   }
   const auto* bytes = reinterpret_cast<const uint8_t*>(grid.cells().data());
   *out = OccupancyGrid(Eigen::Vector2d(ox, oy), grid.resolution(), static_cast<int>(grid.width()),
                        static_cast<int>(grid.height()),
-                       std::vector<uint8_t>(bytes, bytes + grid.cells().size()), outside_occupied);
+                       std::vector<uint8_t>(bytes, bytes + grid.cells().size()), outside_occupied,
+                       grid.yaw());
   return grpc::Status::OK;
 }
 

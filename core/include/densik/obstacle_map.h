@@ -10,8 +10,10 @@
 namespace densik {
 
 /// An occupancy grid: `width` x `height` square cells of edge `resolution`; cell (0, 0) has
-/// its lower-left corner at `origin`; cell (ix, iy) covers
-/// [origin.x + ix * resolution, origin.x + (ix + 1) * resolution) and likewise in y.
+/// its lower-left corner at `origin` and the grid's axes are the world's rotated by `yaw`
+/// (map_server's origin yaw): a world point p has grid coordinates
+/// u = R(-yaw) (p - origin) / resolution, and cell (ix, iy) covers [ix, ix + 1) x [iy, iy + 1)
+/// of u.
 /// A cell is occupied when its byte is non-zero. Space outside the grid is free unless
 /// `outside_occupied` is set. Immutable after construction.
 class OccupancyGrid {
@@ -21,15 +23,25 @@ class OccupancyGrid {
 
   /// @param cells row-major, index = ix + iy * width; 0 = free, anything else occupied.
   /// @throws std::invalid_argument when the resolution is not positive and finite, the origin
-  ///         not finite, or cells.size() != width * height.
+  ///         or yaw not finite, or cells.size() != width * height.
   OccupancyGrid(Eigen::Vector2d origin, double resolution, int width, int height,
-                std::vector<uint8_t> cells, bool outside_occupied = false);
+                std::vector<uint8_t> cells, bool outside_occupied = false, double yaw = 0.0);
 
   const Eigen::Vector2d& origin() const { return origin_; }
   double resolution() const { return resolution_; }
   int width() const { return width_; }
   int height() const { return height_; }
   bool outside_occupied() const { return outside_occupied_; }
+  /// Rotation of the grid's axes about `origin`, radians.
+  double yaw() const { return yaw_; }
+  /// Grid coordinates (in cells) of a world point: R(-yaw) (p - origin) / resolution.
+  Eigen::Vector2d GridCoordinates(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d d = p - origin_;
+    if (yaw_ == 0.0) return d / resolution_;
+    return Eigen::Vector2d(cos_yaw_ * d.x() + sin_yaw_ * d.y(),
+                           -sin_yaw_ * d.x() + cos_yaw_ * d.y()) /
+           resolution_;
+  }
   /// Cell bytes normalized to 0 (free) and 1 (occupied), row-major.
   const std::vector<uint8_t>& cells() const { return cells_; }
 
@@ -47,6 +59,12 @@ class OccupancyGrid {
   Eigen::Vector2d CellCenter(int ix, int iy) const;
   /// Number of occupied cells.
   int64_t CountOccupied() const;
+  /// The same grid with `outside_occupied` set as given.
+  OccupancyGrid WithOutsideOccupied(bool outside_occupied) const {
+    OccupancyGrid copy = *this;
+    copy.outside_occupied_ = outside_occupied;
+    return copy;
+  }
 
  private:
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
@@ -54,6 +72,9 @@ class OccupancyGrid {
   int width_ = 0;
   int height_ = 0;
   bool outside_occupied_ = false;
+  double yaw_ = 0.0;
+  double cos_yaw_ = 1.0;
+  double sin_yaw_ = 0.0;
   std::vector<uint8_t> cells_;
 };
 
@@ -61,10 +82,11 @@ class OccupancyGrid {
 /// server and the client) hash: the tag "densik.v1.OccupancyGrid\n", origin x, origin y and
 /// resolution as IEEE-754 doubles (little-endian, -0 written as +0), width and height as
 /// little-endian uint32, then one byte per cell normalized to 0 (free) or 1 (occupied),
-/// row-major. outside_occupied is not part of it (a per-request option).
+/// row-major, then the yaw as a double only when it is not 0 (so that the ids of unrotated
+/// grids stay what they were). outside_occupied is not part of it (a per-request option).
 std::vector<uint8_t> CanonicalGridBytes(double origin_x, double origin_y, double resolution,
                                         uint32_t width, uint32_t height,
-                                        std::span<const uint8_t> cells);
+                                        std::span<const uint8_t> cells, double yaw = 0.0);
 /// @copydoc CanonicalGridBytes
 std::vector<uint8_t> CanonicalGridBytes(const OccupancyGrid& grid);
 

@@ -140,9 +140,19 @@ class ObstacleField {
   void MakeClearance();
   // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
   bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
+  // A world point in the grid's cell units: R(-yaw) (p - origin) / resolution.
+  Eigen::Vector2d ToCells(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d d = p - grid_.origin();
+    if (grid_.yaw() == 0.0) return d * inv_resolution_;
+    return Eigen::Vector2d(cos_yaw_ * d.x() + sin_yaw_ * d.y(),
+                           cos_yaw_ * d.y() - sin_yaw_ * d.x()) *
+           inv_resolution_;
+  }
 
   OccupancyGrid grid_;
   double inv_resolution_;
+  double cos_yaw_;
+  double sin_yaw_;
   int b_arm_cells_;
   int c_arm_cells_;
   int pad_;
