@@ -98,7 +98,7 @@ template <typename Real>
 void RotatedToGrid(const OccupancyGrid& grid, Real x, Real y, Real* u, Real* v) {
   const Real inv = Real{1} / grid.resolution();
   const Real dx = x - grid.origin().x(), dy = y - grid.origin().y();
-  const Real c = std::cos(grid.yaw()), s = std::sin(grid.yaw());
+  const Real c = grid.cos_yaw(), s = grid.sin_yaw();
   *u = (c * dx + s * dy) * inv;
   *v = (c * dy - s * dx) * inv;
 }

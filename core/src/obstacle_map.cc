@@ -18,14 +18,22 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int widt
       height_(height),
       outside_occupied_(outside_occupied),
       yaw_(yaw == 0.0 ? 0.0 : yaw),
-      cos_yaw_(std::cos(yaw)),
-      sin_yaw_(std::sin(yaw)),
       cells_(std::move(cells)) {
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw std::invalid_argument("occupancy grid: resolution must be positive and finite");
   }
   if (!origin.allFinite()) throw std::invalid_argument("occupancy grid: origin must be finite");
   if (!std::isfinite(yaw)) throw std::invalid_argument("occupancy grid: yaw must be finite");
+  cos_yaw_ = std::cos(yaw);
+  sin_yaw_ = std::sin(yaw);
+  constexpr double kZero = 1e-15;
+  if (std::abs(cos_yaw_) < kZero) {
+    cos_yaw_ = 0.0;
+    sin_yaw_ = sin_yaw_ > 0.0 ? 1.0 : -1.0;
+  } else if (std::abs(sin_yaw_) < kZero) {
+    sin_yaw_ = 0.0;
+    cos_yaw_ = cos_yaw_ > 0.0 ? 1.0 : -1.0;
+  }
   if (width < 0 || height < 0) {
     throw std::invalid_argument("occupancy grid: width and height must not be negative");
   }

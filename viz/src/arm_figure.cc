@@ -32,7 +32,7 @@ Bounds FigureBounds(const ArmFigure& figure) {
   }
   if (const OccupancyGrid* g = figure.grid; g != nullptr && g->width() > 0) {
     // The four corners of a grid whose axes may be rotated.
-    const double c = std::cos(g->yaw()), s = std::sin(g->yaw());
+    const double c = g->cos_yaw(), s = g->sin_yaw();
     for (double u : {0.0, g->resolution() * g->width()}) {
       for (double v : {0.0, g->resolution() * g->height()}) {
         b.Extend(g->origin().x() + c * u - s * v, g->origin().y() + s * u + c * v);

@@ -34,6 +34,10 @@ class OccupancyGrid {
   bool outside_occupied() const { return outside_occupied_; }
   /// Rotation of the grid's axes about `origin`, radians.
   double yaw() const { return yaw_; }
+  /// cos(yaw) and sin(yaw), a value within 1e-15 of 0 taken as 0 (and its partner as +-1), so
+  /// that a yaw of a multiple of pi/2 permutes cells exactly.
+  double cos_yaw() const { return cos_yaw_; }
+  double sin_yaw() const { return sin_yaw_; }
   /// Grid coordinates (in cells) of a world point: R(-yaw) (p - origin) / resolution.
   Eigen::Vector2d GridCoordinates(const Eigen::Vector2d& p) const {
     const Eigen::Vector2d d = p - origin_;
