@@ -39,6 +39,7 @@ using densik::sim::VariantReport;
 
 struct SimOptions {
   std::vector<std::string> map_files;
+  bool unknown_free = false;
   std::string targets_file;
   int circle_fields = 0;
   uint64_t seed = 1000;
@@ -57,6 +58,8 @@ struct SimOptions {
 void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--maps", o.map_files, "map_server YAML files (e.g. ../shared/bench/map_*.yaml)")
       ->check(CLI::ExistingFile);
+  app.add_flag("--unknown-free", o.unknown_free,
+               "cells the maps mark unknown are free (default: occupied)");
   app.add_option("--targets", o.targets_file,
                  "target CSV (x,y,theta); default: the 20 x 14 x 30 grid of DESIGN.md section 3")
       ->check(CLI::ExistingFile);
@@ -111,7 +114,8 @@ std::vector<Workload> LoadWorkloads(const SimOptions& o) {
       o.targets_file.empty() ? PaperTargets() : densik::LoadTargetsCsv(o.targets_file);
   std::vector<Workload> workloads;
   for (const std::string& file : o.map_files) {
-    workloads.push_back({file, densik::io::LoadMapServerMap(file), {}});
+    workloads.push_back(
+        {file, densik::io::LoadMapServerMap(file, {.unknown_free = o.unknown_free}), {}});
   }
   for (int i = 0; i < o.circle_fields; ++i) {
     const uint64_t seed = o.seed + static_cast<uint64_t>(i);

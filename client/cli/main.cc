@@ -94,9 +94,13 @@ densik::Deadline DeadlineOf(const GlobalOptions& g) {
              std::chrono::duration<double>(g.timeout_s));
 }
 
+constexpr const char* kUnknownFreeHelp =
+    "cells the map marks unknown are free (default: occupied, the safe choice for an arm)";
+
 struct SolveArgs {
   double x = 0, y = 0, theta = 0;
   std::string map_file;
+  bool unknown_free = false;
   int circles = -1;
   uint64_t seed = 1000;
   bool inline_map = false;
@@ -137,7 +141,9 @@ bool WriteArmFigure(densik::Client& client, const GlobalOptions& g, const SolveA
 int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::optional<densik::OccupancyGrid> grid;
   try {
-    if (!a.map_file.empty()) grid = densik::io::LoadMapServerMap(a.map_file);
+    if (!a.map_file.empty()) {
+      grid = densik::io::LoadMapServerMap(a.map_file, {.unknown_free = a.unknown_free});
+    }
     if (a.circles >= 0) grid = densik::tools::CircleFieldGrid(a.circles, a.seed);
   } catch (const std::exception& e) {
     std::cerr << "densik-cli: " << e.what() << "\n";
@@ -288,10 +294,11 @@ int RunHealth(const GlobalOptions& g) {
   return health.serving ? kOk : kUnavailable;
 }
 
-int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismatch) {
+int RunPutMap(const GlobalOptions& g, const std::string& file, bool allow_mismatch,
+              bool unknown_free) {
   std::optional<densik::ObstacleMap> map;
   try {
-    map.emplace(densik::io::LoadMapServerMap(file));
+    map.emplace(densik::io::LoadMapServerMap(file, {.unknown_free = unknown_free}));
   } catch (const std::exception& e) {
     std::cerr << "densik-cli: " << e.what() << "\n";
     return kLocalError;
@@ -327,6 +334,7 @@ struct CliOptions {
   std::string info_name;
   std::string put_file;
   bool allow_mismatch = false;
+  bool put_unknown_free = false;
 };
 
 void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
@@ -354,6 +362,7 @@ void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   solve_cmd->add_option("--manipulator", solve.manipulator, "manipulator name (default: server's)");
+  solve_cmd->add_flag("--unknown-free", solve.unknown_free, kUnknownFreeHelp);
   solve_cmd->add_flag("--outside-occupied", solve.outside_occupied,
                       "space outside the grid counts as occupied");
   solve_cmd->add_option("--svg", solve.svg_file, "write a drawing of the arm over the map");
@@ -403,6 +412,7 @@ void AddFlags(CLI::App& app, CliOptions& o, std::vector<CLI::App*>& commands) {
       ->check(CLI::ExistingFile);
   put_cmd->add_flag("--allow-digest-mismatch", o.allow_mismatch,
                     "do not fail when the server's id differs from the local digest");
+  put_cmd->add_flag("--unknown-free", o.put_unknown_free, kUnknownFreeHelp);
 }
 
 int Run(const CliOptions& o, const std::vector<CLI::App*>& commands) {
@@ -410,7 +420,7 @@ int Run(const CliOptions& o, const std::vector<CLI::App*>& commands) {
     if (*commands[0]) return RunSolve(o.global, o.solve);
     if (*commands[1]) return RunInfo(o.global, o.info_name);
     if (*commands[2]) return RunHealth(o.global);
-    if (*commands[3]) return RunPutMap(o.global, o.put_file, o.allow_mismatch);
+    if (*commands[3]) return RunPutMap(o.global, o.put_file, o.allow_mismatch, o.put_unknown_free);
   } catch (const std::exception& e) {
     std::cerr << "densik-cli: " << e.what() << "\n";
     return kLocalError;

@@ -16,6 +16,7 @@ struct Config {
   double rate = 0;
   std::string map_file;
   std::string map_inline_file;
+  bool unknown_free = false;  ///< Unknown cells of the map file are free.
   int circles = -1;
   uint64_t seed = 1000;
   std::string targets_file;

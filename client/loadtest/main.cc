@@ -61,6 +61,8 @@ void AddFlags(CLI::App& app, Config& config) {
   auto* circles = app.add_option("--circles", config.circles,
                                  "obstacles by map_id: a random field of N circles")
                       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--unknown-free", config.unknown_free,
+               "cells the map marks unknown are free (default: occupied)");
   map->excludes(map_inline)->excludes(circles);
   map_inline->excludes(circles);
   app.add_option("--seed", config.seed, "seed of the circle field")->capture_default_str();
@@ -116,8 +118,11 @@ int Fail(int code, const std::string& message) {
 
 // The obstacles of --map, --map-inline or --circles, if any.
 std::optional<densik::OccupancyGrid> LoadGrid(const Config& config) {
-  if (!config.map_file.empty()) return densik::io::LoadMapServerMap(config.map_file);
-  if (!config.map_inline_file.empty()) return densik::io::LoadMapServerMap(config.map_inline_file);
+  const densik::io::MapLoadOptions options{.unknown_free = config.unknown_free};
+  if (!config.map_file.empty()) return densik::io::LoadMapServerMap(config.map_file, options);
+  if (!config.map_inline_file.empty()) {
+    return densik::io::LoadMapServerMap(config.map_inline_file, options);
+  }
   if (config.circles >= 0) return densik::tools::CircleFieldGrid(config.circles, config.seed);
   return std::nullopt;
 }
