@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "../common/tcp_sockets.h"
+#include "../io/map_test_images.h"
 #include "densik/io/map_file.h"
 #include "densik/map_digest.h"
 #include "run_command.h"
@@ -120,6 +121,29 @@ TEST_F(ToolsTest, CliInfoHealthPutMap) {
   EXPECT_FALSE(p["already_present"].get<bool>());
   EXPECT_EQ(server_.maps(), 1u);
   EXPECT_NE(RunCommand(Cli("put-map " + kMap)).out.find("already present"), std::string::npos);
+}
+
+TEST_F(ToolsTest, CliPutMapOfARotatedPngMap) {
+  // The corpus's Nav2 test map (PNG in a sub-folder, yaw 1.0) with a 4 x 2 image written here:
+  // black, white / white, black.
+  const std::filesystem::path dir = TempPath("png-map");
+  std::filesystem::create_directories(dir / "test");
+  std::filesystem::copy_file(std::string(DENSIK_TEST_DATA_DIR) + "/maps/nav2_testmap.yaml",
+                             dir / "nav2_testmap.yaml",
+                             std::filesystem::copy_options::overwrite_existing);
+  test::WritePng(dir / "test" / "testmap.png",
+                 test::PngSpec(2, 2, PNG_COLOR_TYPE_GRAY, 8, {0, 255, 255, 0}));
+  const std::string yaml = (dir / "nav2_testmap.yaml").string();
+  const auto put = RunCommand(Cli("--json put-map " + yaml));
+  ASSERT_EQ(put.exit_code, 0) << put.out;
+  const json p = json::parse(put.out);
+  EXPECT_TRUE(p["digest_matches"].get<bool>());
+  const OccupancyGrid grid = io::LoadMapServerMap(yaml);
+  EXPECT_EQ(grid.yaw(), 1.0);
+  EXPECT_EQ(grid.cells(), (std::vector<uint8_t>{0, 1, 1, 0}));
+  EXPECT_EQ(p["map_id"], GridDigestHex(grid));
+  EXPECT_EQ(server_.maps(), 1u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ToolsTest, CliHealthOfStoppedServerIsUnavailable) {

@@ -9,6 +9,7 @@ add_executable(densik_io_tests
   paper_file_test.cc
   example_files_test.cc
   map_file_test.cc
+  map_corpus_test.cc
 )
 target_link_libraries(densik_io_tests PRIVATE densik::io densik::core PNG::PNG GTest::gtest
                       GTest::gtest_main)

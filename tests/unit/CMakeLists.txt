@@ -9,6 +9,7 @@ add_executable(densik_core_tests
   density_test.cc
   large_pages_test.cc
   map_io_test.cc
+  rotated_grid_test.cc
   collision_test.cc
   sectors_test.cc
   solver_test.cc

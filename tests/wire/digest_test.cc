@@ -41,6 +41,18 @@ TEST(WireDigest, DependsOnOriginAndResolution) {
   EXPECT_NE(GridDigest(a), GridDigest(finer));
 }
 
+TEST(WireDigest, YawCountsOnlyWhenNotZero) {
+  const OccupancyGrid a = Grid(-2.0, {0, 1, 0, 0, 1, 1});
+  const OccupancyGrid zero(a.origin(), a.resolution(), 3, 2, a.cells(), false, -0.0);
+  const OccupancyGrid turned(a.origin(), a.resolution(), 3, 2, a.cells(), false, 0.5);
+  EXPECT_EQ(GridDigest(a), GridDigest(zero));
+  EXPECT_NE(GridDigest(a), GridDigest(turned));
+  EXPECT_EQ(GridDigestHex(turned), GridDigestHex(ToWire(turned)));
+  // The bytes of an unrotated grid are today's: tag, 3 doubles, 2 uint32, cells.
+  EXPECT_EQ(CanonicalGridBytes(a).size(), 24u + 24u + 8u + 6u);
+  EXPECT_EQ(CanonicalGridBytes(turned).size(), CanonicalGridBytes(a).size() + 8u);
+}
+
 TEST(WireDigest, KnownSha256AndHexRoundTrip) {
   const std::string abc = "abc";
   const Digest d = Sha256Of(std::span(reinterpret_cast<const uint8_t*>(abc.data()), abc.size()));

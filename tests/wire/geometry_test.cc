@@ -36,5 +36,17 @@ TEST(WireGeometry, GridRoundTrip) {
   EXPECT_TRUE(back.outside_occupied());
 }
 
+TEST(WireGeometry, GridYawRoundTrip) {
+  const OccupancyGrid grid(Eigen::Vector2d(1.0, -2.0), 0.25, 2, 1, {1, 0}, false, 0.3);
+  const v1::OccupancyGrid wire = ToWire(grid);
+  EXPECT_EQ(wire.yaw(), 0.3);
+  OccupancyGrid back;
+  ASSERT_TRUE(ToGrid(wire, "grid", {}, false, &back).ok());
+  EXPECT_EQ(back.yaw(), 0.3);
+  EXPECT_EQ(back.cells(), grid.cells());
+  // An unrotated grid leaves the field at its default.
+  EXPECT_EQ(ToWire(OccupancyGrid(Eigen::Vector2d(0, 0), 1.0, 1, 1, {0})).yaw(), 0.0);
+}
+
 }  // namespace
 }  // namespace densik::wire

@@ -148,6 +148,8 @@ TEST(RequestValidation, Grid) {
   check([](v1::OccupancyGrid* g) { g->set_resolution(kNaN); }, "grid.resolution", kInvalid);
   check([](v1::OccupancyGrid* g) { g->set_resolution(0.0); }, "grid.resolution", kInvalid);
   check([](v1::OccupancyGrid* g) { g->set_cells("abc"); }, "grid.cells", kInvalid);
+  check([](v1::OccupancyGrid* g) { g->set_yaw(kNaN); }, "grid.yaw", kInvalid);
+  check([](v1::OccupancyGrid* g) { g->set_yaw(-kInf); }, "grid.yaw", kInvalid);
   check(
       [](v1::OccupancyGrid* g) {
         g->mutable_origin()->set_x(1e308);
