@@ -54,6 +54,7 @@ bool ReadPng(png_structp png, png_infop info, PngReader& reader) {
     png_set_expand_gray_1_2_4_to_8(png);
   }
   if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+  png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const int depth = png_get_bit_depth(png, info);
   MapImage& image = *reader.image;

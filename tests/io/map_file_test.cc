@@ -132,6 +132,14 @@ TEST_F(MapFileTest, PngGreyOf8And16Bits) {
   EXPECT_EQ(Values(WriteYaml("g16.png", "")), (Rows{{100, -1, 0}}));
 }
 
+TEST_F(MapFileTest, PngInterlaced) {
+  // Adam7 over 3 x 3: the pixels come back in place. Black on the diagonal, white elsewhere.
+  PngSpec spec(3, 3, PNG_COLOR_TYPE_GRAY, 8, {0, 255, 255, 255, 0, 255, 255, 255, 0});
+  spec.interlaced = true;
+  WritePng("i.png", spec);
+  EXPECT_EQ(Values(WriteYaml("i.png", "")), (Rows{{100, 0, 0}, {0, 100, 0}, {0, 0, 100}}));
+}
+
 TEST_F(MapFileTest, AlphaIsAveragedInTrinaryAndUnknownInScale) {
   // Grey + alpha, 8 bit: (grey, alpha) = (0, 255), (255, 0), (255, 255), (0, 0).
   // Trinary averages r, g, b and alpha: shade = (3 g + a) / 4 / 255 = 0.25, 0.75, 1, 0;

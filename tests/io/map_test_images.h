@@ -26,6 +26,7 @@ struct PngSpec {
   std::vector<uint16_t> samples;
   std::vector<png_color> palette;      ///< For PNG_COLOR_TYPE_PALETTE.
   std::vector<uint8_t> palette_alpha;  ///< tRNS of a palette image (may be shorter).
+  bool interlaced = false;             ///< Adam7.
 };
 
 inline int SamplesPerPixel(int colour_type) {
@@ -53,7 +54,8 @@ inline void WritePng(const std::filesystem::path& path, const PngSpec& spec) {
   }
   png_init_io(png, file);
   png_set_IHDR(png, info, spec.width, spec.height, spec.bit_depth, spec.colour_type,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+               spec.interlaced ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (spec.colour_type == PNG_COLOR_TYPE_PALETTE) {
     png_set_PLTE(png, info, spec.palette.data(), static_cast<int>(spec.palette.size()));
     if (!spec.palette_alpha.empty()) {
@@ -64,8 +66,12 @@ inline void WritePng(const std::filesystem::path& path, const PngSpec& spec) {
   png_write_info(png, info);
   const int n = SamplesPerPixel(spec.colour_type);
   const int bytes = spec.bit_depth == 16 ? 2 : 1;
-  std::vector<uint8_t> row(static_cast<size_t>(spec.width) * n * bytes);
+  const size_t row_bytes = static_cast<size_t>(spec.width) * n * bytes;
+  std::vector<uint8_t> raster(row_bytes * spec.height);
+  std::vector<png_bytep> rows(spec.height);
   for (int y = 0; y < spec.height; ++y) {
+    uint8_t* row = raster.data() + y * row_bytes;
+    rows[y] = row;
     for (int k = 0; k < spec.width * n; ++k) {
       const uint16_t v = spec.samples[static_cast<size_t>(y) * spec.width * n + k];
       if (bytes == 2) {
@@ -75,8 +81,9 @@ inline void WritePng(const std::filesystem::path& path, const PngSpec& spec) {
         row[k] = static_cast<uint8_t>(v);
       }
     }
-    png_write_row(png, row.data());
   }
+  if (spec.interlaced) png_set_interlace_handling(png);
+  png_write_image(png, rows.data());
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   std::fclose(file);
