@@ -181,8 +181,7 @@ void MapIoSeeds() {
             nul + p5_16);
   Write(t, "yaml_tiny_p2",
         "---\nimage: a.pgm\nresolution: 1\norigin: [0,0,0]\n" + nul + "P2 3 2 9\n0 9 4\n9 0 5\n");
-  Write(t, "yaml_yaw",
-        "image: a.pgm\nresolution: 1\norigin: [0,0,0.5]\n" + nul + "P2 1 1 1 0\n");
+  Write(t, "yaml_yaw", "image: a.pgm\nresolution: 1\norigin: [0,0,0.5]\n" + nul + "P2 1 1 1 0\n");
   Write(t, "bad_pgm_truncated", yaml + nul + p5.substr(0, p5.size() / 2));
   Write(t, "bad_pgm_huge_header", yaml + nul + "P5 67108864 67108864 255\n\x01");
   Write(t, "bad_thresholds",
