@@ -30,7 +30,7 @@ class DensityCacheTest : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   const Manipulator arm_ = MakePaperManipulator(5);
-  const DensityGridSpec spec_;
+  const DensityGridSpec spec_{};
   std::filesystem::path dir_;
 };
 

@@ -9,6 +9,7 @@ add_executable(densik_core_tests
   density_test.cc
   large_pages_test.cc
   map_io_test.cc
+  rotated_grid_test.cc
   collision_test.cc
   sectors_test.cc
   solver_test.cc
@@ -18,7 +19,7 @@ add_executable(densik_core_tests
   density_memory_test.cc
   base_override_test.cc
 )
-target_link_libraries(densik_core_tests PRIVATE densik::core GTest::gtest GTest::gtest_main)
+target_link_libraries(densik_core_tests PRIVATE densik::core densik::io GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE
   DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(densik_core_tests DISCOVERY_TIMEOUT 60)
