@@ -11,7 +11,8 @@ add_executable(densik_reliability_tests
   sigterm_test.cc
 )
 target_link_libraries(densik_reliability_tests PRIVATE
-  densik::service densik::client densik::proto densik::core GTest::gtest GTest::gtest_main)
+  densik::service densik::client densik::proto densik::io densik::core GTest::gtest
+  GTest::gtest_main)
 target_compile_definitions(densik_reliability_tests PRIVATE
   DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
   DENSIK_SERVER_BINARY="$<TARGET_FILE:densik-server>"
