@@ -57,11 +57,12 @@ RUN set -e; \
 # ---- runtime ---------------------------------------------------------------------------------
 FROM ${DEBIAN_IMAGE} AS runtime
 # The shared libraries of the three binaries (ldd), nothing else: libgrpc++1.51 brings libgrpc29,
-# abseil, c-ares and re2; libprometheus-cpp-pull1.0 brings civetweb and zlib.
+# abseil, c-ares and re2; libprometheus-cpp-pull1.0 brings civetweb and zlib; libyaml-cpp0.7
+# reads manipulator files (--manipulator-file).
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libprometheus-cpp-core1.0 \
-      libprometheus-cpp-pull1.0 libssl3 libpng16-16 \
+      libprometheus-cpp-pull1.0 libssl3 libpng16-16 libyaml-cpp0.7 \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin \
  && groupadd --system --gid 10001 densik \
