@@ -72,7 +72,7 @@ echo "== in metres: paper-17-decimetre (1.7 m reach) on a base at (3.0, 1.9) in 
 for target in "4.2 2.0 0.0" "2.0 3.0 1.6" "3.8 3.2 0.8" "1.8 1.2 -2.5" "3.3 0.5 -1.2"; do
   read -r x y theta <<< "$target"
   "$BUILD_DIR/client/densik-cli" --server "$ADDR" solve --manipulator paper-17-decimetre \
-    --map "$OUT/room/room.yaml" --base 3.0 1.9 0.0 --x "$x" --y "$y" --theta "$theta" \
+    --map "$OUT/room/room.yaml" --base 3.0,1.9,0.0 --x "$x" --y "$y" --theta "$theta" \
     --svg "$OUT/room/target_${x}_${y}.svg" | sed -n '1,2p'
 done
 
