@@ -22,18 +22,23 @@ std::string JsonSeconds(std::chrono::milliseconds d) {
 }  // namespace
 
 std::string ServiceConfigJson(const ClientOptions& options) {
-  nlohmann::ordered_json config;
-  config["loadBalancingConfig"] = {{{options.load_balancing, nlohmann::ordered_json::object()}}};
+  // Arrays are made explicitly: a one-element braced list is copied, not wrapped in an array,
+  // by some compilers (clang; CWG 2137).
+  using Json = nlohmann::ordered_json;
+  Json config;
+  config["loadBalancingConfig"] =
+      Json::array({Json::object({{options.load_balancing, Json::object()}})});
   if (options.retry.max_attempts > 1) {
     const RetryPolicy& retry = options.retry;
-    nlohmann::ordered_json method;
-    method["name"] = {{{"service", wire::kServiceName}}, {{"service", "grpc.health.v1.Health"}}};
+    Json method;
+    method["name"] = Json::array({Json::object({{"service", wire::kServiceName}}),
+                                  Json::object({{"service", "grpc.health.v1.Health"}})});
     method["retryPolicy"] = {{"maxAttempts", retry.max_attempts},
                              {"initialBackoff", JsonSeconds(retry.initial_backoff)},
                              {"maxBackoff", JsonSeconds(retry.max_backoff)},
                              {"backoffMultiplier", retry.backoff_multiplier},
-                             {"retryableStatusCodes", {"UNAVAILABLE", "CANCELLED"}}};
-    config["methodConfig"] = {method};
+                             {"retryableStatusCodes", Json::array({"UNAVAILABLE", "CANCELLED"})}};
+    config["methodConfig"] = Json::array({method});
   }
   return config.dump();
 }
