@@ -225,11 +225,9 @@ grpc::Status ToMapId(const std::string& map_id, const std::string& field, Digest
   return grpc::Status::OK;
 }
 
-grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& limits,
-                          SolveQuery* out) {
-  out->manipulator = request.manipulator();
-  if (!request.has_target()) return Invalid("target", "required");
-  if (grpc::Status s = ToPose(request.target(), "target", &out->target); !s.ok()) return s;
+// The fields a Solve and a SolveBatch request share: options, base and obstacles.
+template <typename Request, typename Query>
+grpc::Status ToSharedFields(const Request& request, const RequestLimits& limits, Query* out) {
   if (grpc::Status s =
           ToSearchOptions(request.options(), limits, &out->options, &out->outside_occupied);
       !s.ok()) {
@@ -238,6 +236,14 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
   out->tolerance_set = request.options().has_tolerance();
   if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
+}
+
+grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& limits,
+                          SolveQuery* out) {
+  out->manipulator = request.manipulator();
+  if (!request.has_target()) return Invalid("target", "required");
+  if (grpc::Status s = ToPose(request.target(), "target", &out->target); !s.ok()) return s;
+  return ToSharedFields(request, limits, out);
 }
 
 grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
@@ -261,14 +267,7 @@ grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLim
       return s;
     }
   }
-  if (grpc::Status s =
-          ToSearchOptions(request.options(), limits, &out->options, &out->outside_occupied);
-      !s.ok()) {
-    return s;
-  }
-  out->tolerance_set = request.options().has_tolerance();
-  if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
-  return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
+  return ToSharedFields(request, limits, out);
 }
 
 grpc::Status ToUploadedGrid(const v1::PutObstacleMapRequest& request, const RequestLimits& limits,
