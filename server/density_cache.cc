@@ -1,6 +1,7 @@
 #include "density_cache.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -307,7 +308,8 @@ const char* CacheStatusName(CacheStatus status) {
 
 std::filesystem::path DensityCachePath(const std::filesystem::path& dir,
                                        const Manipulator& manipulator) {
-  return dir / (SanitizedName(manipulator.name()) + ".densities");
+  return dir / fmt::format("{}-{:016x}.densities", SanitizedName(manipulator.name()),
+                           ModelFingerprint(manipulator));
 }
 
 Digest DensityConfigDigest(const Manipulator& manipulator, const DensityGridSpec& spec) {

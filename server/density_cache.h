@@ -38,8 +38,9 @@ struct CacheLoadResult {
   std::optional<SectionDensities> densities;  ///< Set when kLoaded.
 };
 
-/// The cache file of a manipulator: `<dir>/<name>.densities` (name characters outside
-/// [A-Za-z0-9._-] become '_').
+/// The cache file of a manipulator: `<dir>/<name>-<fingerprint>.densities`, the fingerprint
+/// (ModelFingerprint, 16 hex digits) so that an arm whose modules change gets a file of its own
+/// (name characters outside [A-Za-z0-9._-] become '_').
 std::filesystem::path DensityCachePath(const std::filesystem::path& dir,
                                        const Manipulator& manipulator);
 

@@ -84,7 +84,9 @@ class CacheTest : public ::testing::Test {
     config.metrics_listen = "";
     return config;
   }
-  std::filesystem::path CacheFile() const { return dir_ / "paper-17.densities"; }
+  std::filesystem::path CacheFile() const {
+    return server::DensityCachePath(dir_, MakePaperManipulator(17));
+  }
 
   // Answers of a server for a fixed set of targets on the bench map, by SolveBatch.
   static v1::SolveBatchResponse Answers(const server::Server& s) {
@@ -181,10 +183,10 @@ TEST_F(CacheTest, BadFilesAreReportedAndNeverUsed) {
   stale[stale.size() - 3] = static_cast<char>(0x80);
   FixChecksum(&stale);
   EXPECT_EQ(status_of(stale), server::CacheStatus::kStale);
-  // A cache of another manipulator under this name.
+  // A cache of another manipulator under this one's file name.
   const Manipulator other = MakePaperManipulator(8);
   server::StoreDensityCache(dir_, other, SectionDensities::Build(other, spec));
-  std::filesystem::rename(dir_ / "paper-8.densities", CacheFile());
+  std::filesystem::rename(server::DensityCachePath(dir_, other), CacheFile());
   EXPECT_EQ(server::LoadDensityCache(dir_, arm, spec).status, server::CacheStatus::kMismatch);
   std::filesystem::remove(CacheFile());
   EXPECT_EQ(server::LoadDensityCache(dir_, arm, spec).status, server::CacheStatus::kMissing);

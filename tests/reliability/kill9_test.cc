@@ -58,6 +58,11 @@ bool WaitForFile(const std::filesystem::path& path, std::chrono::seconds bound) 
   return true;
 }
 
+// The density cache file the servers of these tests write (the built-in paper-17).
+std::filesystem::path Paper17CacheFile(const std::filesystem::path& dir) {
+  return server::DensityCachePath(dir, MakePaperManipulator(17));
+}
+
 bool SameSolution(const Solution& a, const Solution& b) {
   return a.states == b.states && a.error == b.error && a.collision_free == b.collision_free &&
          a.converged == b.converged && a.first_colliding_module == b.first_colliding_module &&
@@ -71,7 +76,7 @@ TEST(Kill9Test, RestartOnTheSamePortLosesNoIdempotentRequest) {
   server.Start(ServerArgs(cache.path()));
   const int port = server.port();
   // Restarts are warm, as in production: wait for the first start's cache file.
-  ASSERT_TRUE(WaitForFile(cache.path() / "paper-17.densities", 60s));
+  ASSERT_TRUE(WaitForFile(Paper17CacheFile(cache.path()), 60s));
 
   // The expected answers, from the solver in-process.
   const Reference reference;
@@ -193,12 +198,13 @@ bool ExpectNoHalfWrittenCache(const std::filesystem::path& dir, const std::strin
   bool temporary = false;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (name == "paper-17.densities") {
+    const std::string final_name = Paper17CacheFile(dir).filename().string();
+    if (name == final_name) {
       const server::CacheLoadResult loaded = server::LoadDensityCache(dir, arm, {});
       EXPECT_EQ(loaded.status, server::CacheStatus::kLoaded)
           << when << ": " << server::CacheStatusName(loaded.status) << " " << loaded.detail;
     } else {
-      EXPECT_TRUE(name.starts_with("paper-17.densities.tmp.")) << when << ": " << name;
+      EXPECT_TRUE(name.starts_with(final_name + ".tmp.")) << when << ": " << name;
       temporary = true;
     }
   }
@@ -236,7 +242,7 @@ TEST(Kill9Test, KilledWhileWritingTheCacheNeverLeavesAHalfWrittenFile) {
     const int status = server.Stop(SIGKILL);
     if (WIFSIGNALED(status)) ++kills;
     if (ExpectNoHalfWrittenCache(dir.path(), when)) ++mid_write;
-    complete += std::filesystem::exists(dir.path() / "paper-17.densities");
+    complete += std::filesystem::exists(Paper17CacheFile(dir.path()));
   }
   std::printf("%d kills during start-up: %d left a temporary file, %d a complete cache\n", kills,
               mid_write, complete);
@@ -245,7 +251,7 @@ TEST(Kill9Test, KilledWhileWritingTheCacheNeverLeavesAHalfWrittenFile) {
   // The next start after a kill mid-write rebuilds, and writes a complete cache.
   ServerProcess server(DENSIK_SERVER_BINARY, LogPath("kill9-restart"));
   server.Start(ServerArgs(dir.path()));
-  const std::filesystem::path file = dir.path() / "paper-17.densities";
+  const std::filesystem::path file = Paper17CacheFile(dir.path());
   ASSERT_TRUE(WaitForFile(file, 60s));
   ASSERT_EQ(server.Stop(SIGTERM), 0);
   // The writer also removed the temporary file the killed one left.

@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "../common/file_bytes.h"
 #include "densik/density.h"
@@ -104,13 +106,31 @@ TEST_F(DensityCacheTest, TemporariesOfDeadWritersAreRemovedOnStore) {
   EXPECT_TRUE(std::filesystem::exists(unrelated));
 }
 
+// The file name ends in the arm's fingerprint, in 16 hex digits.
+std::string FingerprintSuffix(const Manipulator& arm) {
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "-%016llx.densities",
+                static_cast<unsigned long long>(ModelFingerprint(arm)));
+  return hex;
+}
+
 TEST(DensityCachePathTest, ReplacesCharactersOutsideThePortableSet) {
   const Manipulator odd("arm/1 x:y", MakePaperManipulator(2).modules());
-  EXPECT_EQ(DensityCachePath("/c", odd), std::filesystem::path("/c/arm_1_x_y.densities"));
+  EXPECT_EQ(DensityCachePath("/c", odd), "/c/arm_1_x_y" + FingerprintSuffix(odd));
   const Manipulator hidden(".arm", MakePaperManipulator(2).modules());
-  EXPECT_EQ(DensityCachePath("/c", hidden), std::filesystem::path("/c/_.arm.densities"));
-  EXPECT_EQ(DensityCachePath("/c", MakePaperManipulator(17)),
-            std::filesystem::path("/c/paper-17.densities"));
+  EXPECT_EQ(DensityCachePath("/c", hidden), "/c/_.arm" + FingerprintSuffix(hidden));
+  const Manipulator paper = MakePaperManipulator(17);
+  EXPECT_EQ(DensityCachePath("/c", paper), "/c/paper-17" + FingerprintSuffix(paper));
+}
+
+TEST(DensityCachePathTest, AnArmWhoseModulesChangeGetsAFileOfItsOwn) {
+  const Manipulator before("arm", MakePaperManipulator(8).modules());
+  std::vector<Module> modules = before.modules();
+  modules.back().states.pop_back();
+  const Manipulator after("arm", modules);
+  EXPECT_NE(DensityCachePath("/c", before), DensityCachePath("/c", after));
+  EXPECT_EQ(DensityCachePath("/c", before),
+            DensityCachePath("/c", Manipulator("arm", MakePaperManipulator(8).modules())));
 }
 
 TEST(DensityConfigDigestTest, ChangesWithTheManipulatorAndTheGridSpec) {
