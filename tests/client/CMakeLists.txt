@@ -33,7 +33,8 @@ gtest_discover_tests(densik_client_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LA
 # so they run one at a time (the machine has two cores).
 add_executable(densik_client_tests client_test.cc tools_test.cc)
 target_link_libraries(densik_client_tests PRIVATE densik::client densik::service
-                      densik_client_tools PNG::PNG nlohmann_json::nlohmann_json GTest::gtest
+                      densik_client_tools densik_map_corpus_testlib PNG::PNG
+                      nlohmann_json::nlohmann_json GTest::gtest
                       GTest::gtest_main)
 target_compile_definitions(densik_client_tests PRIVATE ${DENSIK_CLIENT_TEST_DEFINITIONS})
 add_dependencies(densik_client_tests densik-cli densik-loadtest)

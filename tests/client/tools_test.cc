@@ -13,7 +13,9 @@
 #include "../common/tcp_sockets.h"
 #include "../io/map_test_images.h"
 #include "densik/io/map_file.h"
+#include "densik/manipulator.h"
 #include "densik/map_digest.h"
+#include "map_corpus.h"
 #include "run_command.h"
 #include "test_server.h"
 
@@ -143,6 +145,64 @@ TEST_F(ToolsTest, CliPutMapOfARotatedPngMap) {
   EXPECT_EQ(grid.cells(), (std::vector<uint8_t>{0, 1, 1, 0}));
   EXPECT_EQ(p["map_id"], GridDigestHex(grid));
   EXPECT_EQ(server_.maps(), 1u);
+  std::filesystem::remove_all(dir);
+}
+
+Pose2 PoseOf(const json& j) {
+  return Pose2(j["x"].get<double>(), j["y"].get<double>(), j["theta"].get<double>());
+}
+
+// Every corpus map (written by other projects, images generated) registered with put-map, then
+// solved over from a base inside the map; each answer's end pose re-computed from its states and
+// its collisions checked against the image's pixels.
+TEST_F(ToolsTest, CliPutMapOfEveryCorpusMapAndSolvesOverItAreRight) {
+  const std::filesystem::path corpus = std::filesystem::path(DENSIK_TEST_DATA_DIR) / "maps";
+  const std::filesystem::path dir = TempPath("corpus");
+  const Manipulator paper = MakePaperManipulator(17);
+  int free = 0, blocked = 0;
+  for (size_t m = 0; m < test::MapCorpus().size(); ++m) {
+    const test::CorpusMap& map = test::MapCorpus()[m];
+    SCOPED_TRACE(map.yaml);
+    const std::vector<uint8_t> grey = test::RoomPixels(m);
+    const std::string yaml =
+        test::WriteCorpusMap(corpus, dir / std::to_string(m), map, grey).string();
+    const auto put = RunCommand(Cli("--json put-map " + yaml));
+    ASSERT_EQ(put.exit_code, 0) << put.out;
+    EXPECT_EQ(json::parse(put.out)["map_id"], GridDigestHex(io::LoadMapServerMap(yaml)));
+    // The base at the map's centre, facing along the map's x axis turned by 0.3 rad.
+    const double half_w = 0.5 * test::kCorpusWidth * map.resolution;
+    const double half_h = 0.5 * test::kCorpusHeight * map.resolution;
+    const double c = std::cos(map.yaw), s = std::sin(map.yaw);
+    const Pose2 base(map.origin_x + c * half_w - s * half_h, map.origin_y + s * half_w + c * half_h,
+                     map.yaw + 0.3);
+    const Manipulator arm(paper.name(), paper.modules(), base);
+    for (int k = 0; k < 6; ++k) {
+      const Pose2 target = base * Pose2(4.0 + 2.0 * k, 2.0 - 0.7 * k, 0.4 * k - 1.0);
+      char args[256];
+      std::snprintf(args, sizeof args,
+                    "--json solve --map %s --base %.17g,%.17g,%.17g --x %.17g --y %.17g "
+                    "--theta %.17g",
+                    yaml.c_str(), base.x(), base.y(), base.theta(), target.x(), target.y(),
+                    target.theta());
+      const auto solved = RunCommand(Cli(args));
+      ASSERT_EQ(solved.exit_code, 0) << solved.out;
+      const json answer = json::parse(solved.out);
+      const std::vector<int> states = answer["states"].get<std::vector<int>>();
+      ASSERT_EQ(states.size(), 17u);
+      const Pose2 end = arm.EndEffector(states);
+      const Pose2 reported = PoseOf(answer["end_effector"]);
+      EXPECT_NEAR(end.x(), reported.x(), 1e-9) << "target " << k;
+      EXPECT_NEAR(end.y(), reported.y(), 1e-9) << "target " << k;
+      EXPECT_NEAR(std::remainder(end.theta() - reported.theta(), 2 * M_PI), 0, 1e-9);
+      const bool collides = test::SampledCollision(arm, states, grey, map);
+      EXPECT_EQ(answer["collision_free"].get<bool>(), !collides) << "target " << k;
+      free += !collides;
+      blocked += collides;
+    }
+  }
+  EXPECT_EQ(server_.maps(), test::MapCorpus().size());
+  EXPECT_GT(free, 0);
+  EXPECT_GT(blocked, 0);  // the walls and discs stop some answers: the check has teeth
   std::filesystem::remove_all(dir);
 }
 
