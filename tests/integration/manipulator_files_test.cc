@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "../common/rigid_motion.h"
 #include "densik/collision.h"
 #include "densik/io/file_error.h"
 #include "densik/io/manipulator_file.h"
@@ -297,26 +298,6 @@ TEST(ManipulatorFilesConfigTest, ServerExitsOnABadFileNamingFileLineAndKey) {
 namespace densik::test {
 namespace {
 
-// The grid moved by quarter_turns * 90 degrees about the world origin, then by (tx, ty): an
-// exact permutation of its cells with a moved origin.
-OccupancyGrid MovedGrid(const OccupancyGrid& g, int quarter_turns, double tx, double ty) {
-  OccupancyGrid grid = g;
-  for (int q = 0; q < quarter_turns; ++q) {
-    const int w = grid.width(), h = grid.height();
-    std::vector<uint8_t> cells(grid.cells().size());
-    for (int j = 0; j < h; ++j) {
-      for (int i = 0; i < w; ++i) {
-        cells[static_cast<size_t>(i * h + (h - 1 - j))] =
-            grid.cells()[static_cast<size_t>(j * w + i)];
-      }
-    }
-    const Eigen::Vector2d origin(-(grid.origin().y() + h * grid.resolution()), grid.origin().x());
-    grid = OccupancyGrid(origin, grid.resolution(), h, w, cells, false);
-  }
-  return OccupancyGrid(grid.origin() + Eigen::Vector2d(tx, ty), grid.resolution(), grid.width(),
-                       grid.height(), grid.cells(), false);
-}
-
 class MovingBaseTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -364,10 +345,17 @@ TEST_F(MovingBaseTest, BaseTargetAndGridMovedTogetherGiveTheSameStates) {
   for (size_t k = 0; k < all.size(); k += 41) {
     targets.emplace_back(all[k].x() + 0.0123, all[k].y() + 0.0371, all[k].theta() + 0.0017);
   }
-  int same = 0, compared = 0;
+  // Quarter turns (the cells permuted, no yaw) and other angles (the grid turned by its yaw).
+  std::vector<std::pair<Pose2, OccupancyGrid>> motions;
   for (int quarter_turns : {0, 1, 2, 3}) {
-    const Pose2 motion(3.5, -2.0, quarter_turns * std::numbers::pi / 2.0);
-    const OccupancyGrid moved_grid = MovedGrid(grid, quarter_turns, 3.5, -2.0);
+    motions.emplace_back(Pose2(3.5, -2.0, quarter_turns * std::numbers::pi / 2.0),
+                         QuarterTurned(grid, quarter_turns, 3.5, -2.0));
+  }
+  for (const Pose2& motion : {Pose2(1.25, 0.5, 0.8), Pose2(-6.0, 2.0, -2.4)}) {
+    motions.emplace_back(motion, RigidlyMoved(grid, motion));
+  }
+  int same = 0, compared = 0;
+  for (const auto& [motion, moved_grid] : motions) {
     // The greedy pass: the presets that search further stop at a wall-clock budget.
     for (v1::SearchPreset preset : {v1::SEARCH_PRESET_FAST}) {
       v1::SolveBatchRequest at_origin, moved;
@@ -389,8 +377,8 @@ TEST_F(MovingBaseTest, BaseTargetAndGridMovedTogetherGiveTheSameStates) {
           ++same;
           EXPECT_EQ(a.results(k).outcome(), b.results(k).outcome());
         } else {
-          std::printf("quarter turns %d, preset %d, target %d: other states\n", quarter_turns,
-                      static_cast<int>(preset), k);
+          std::printf("motion (%g, %g, %g), preset %d, target %d: other states\n", motion.x(),
+                      motion.y(), motion.theta(), static_cast<int>(preset), k);
         }
         ++compared;
         ExpectAnswerFromBase(b.results(k), motion, motion * targets[static_cast<size_t>(k)],
@@ -400,7 +388,7 @@ TEST_F(MovingBaseTest, BaseTargetAndGridMovedTogetherGiveTheSameStates) {
   }
   // A moved target differs from the original's motion by rounding (1e-16; sin(pi) is not 0): a
   // candidate whose density cell edge or score tie lies within that may go the other way,
-  // rarely (4 of 820 here).
+  // rarely (4 of 1,230 here).
   EXPECT_GE(same, compared * 99 / 100) << same << " of " << compared << " the same";
 }
 
@@ -412,7 +400,7 @@ TEST_F(MovingBaseTest, SolveAndSolveStreamTakeTheBasePerRequest) {
   auto stream = stub_->SolveStream(&stream_context);
   for (int quarter_turns : {0, 1, 2, 3}) {
     const Pose2 motion(-4.0, 6.0, quarter_turns * std::numbers::pi / 2.0);
-    const OccupancyGrid moved_grid = MovedGrid(grid, quarter_turns, -4.0, 6.0);
+    const OccupancyGrid moved_grid = QuarterTurned(grid, quarter_turns, -4.0, 6.0);
     v1::SolveRequest at_origin, moved;
     *at_origin.mutable_grid() = WireGrid(grid);
     ToWire(target, at_origin.mutable_target());

@@ -1,6 +1,6 @@
 // SolveOptions::base: the arm's base per query. Moving the base, the target and the obstacles
-// by one rigid motion (a rotation by a multiple of 90 degrees, which permutes a grid's cells
-// exactly, and a translation) gives the same states, with frames moved by that motion.
+// by one rigid motion gives the same states, with frames moved by that motion: rotations by a
+// multiple of 90 degrees (which permute a grid's cells exactly) and any angle (a grid with yaw).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../common/rigid_motion.h"
 #include "densik/collision.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
@@ -29,27 +30,6 @@ OccupancyGrid BlockGrid() {
     }
   }
   return OccupancyGrid(Eigen::Vector2d(-1.0, -3.0), 0.125, width, height, cells, false);
-}
-
-// The grid moved by a rotation of quarter_turns * 90 degrees about the world origin, then by
-// (tx, ty): each cell lands exactly on a cell of the new grid.
-OccupancyGrid Moved(const OccupancyGrid& g, int quarter_turns, double tx, double ty) {
-  OccupancyGrid grid = g;
-  for (int q = 0; q < quarter_turns; ++q) {
-    // (x, y) -> (-y, x): cell (i, j) becomes (H - 1 - j, i) of a grid H wide and W high.
-    const int w = grid.width(), h = grid.height();
-    std::vector<uint8_t> cells(grid.cells().size());
-    for (int j = 0; j < h; ++j) {
-      for (int i = 0; i < w; ++i) {
-        cells[static_cast<size_t>(i * h + (h - 1 - j))] =
-            grid.cells()[static_cast<size_t>(j * w + i)];
-      }
-    }
-    const Eigen::Vector2d origin(-(grid.origin().y() + h * grid.resolution()), grid.origin().x());
-    grid = OccupancyGrid(origin, grid.resolution(), h, w, cells, false);
-  }
-  return OccupancyGrid(grid.origin() + Eigen::Vector2d(tx, ty), grid.resolution(), grid.width(),
-                       grid.height(), grid.cells(), false);
 }
 
 class BaseOverrideTest : public ::testing::Test {
@@ -84,7 +64,7 @@ TEST_F(BaseOverrideTest, MovingBaseTargetAndGridTogetherGivesTheSameStates) {
   for (int quarter_turns : {0, 1, 2, 3}) {
     const double tx = 2.5, ty = -1.25;
     const Pose2 motion(tx, ty, quarter_turns * std::numbers::pi / 2.0);
-    const OccupancyGrid moved_grid = Moved(grid, quarter_turns, tx, ty);
+    const OccupancyGrid moved_grid = test::QuarterTurned(grid, quarter_turns, tx, ty);
     const ObstacleField moved_field(*arm_, moved_grid);
     SolveOptions moved;
     moved.base = motion;
@@ -120,6 +100,42 @@ TEST_F(BaseOverrideTest, MovingBaseTargetAndGridTogetherGivesTheSameStates) {
     }
   }
   EXPECT_GT(compared, 100);
+}
+
+// Any angle: the grid keeps its cells and turns with the motion (its yaw). The targets are moved
+// off the density cells' edges, where a rounding of the moved target (1e-16) could pick the
+// neighbouring cell, so that only the motion is tested.
+TEST_F(BaseOverrideTest, AMotionByAnyAngleGivesTheSameStates) {
+  const Solver solver(*arm_, *densities_);
+  const OccupancyGrid grid = BlockGrid();
+  const ObstacleField field(*arm_, grid);
+  int same = 0, compared = 0, avoided = 0;
+  for (const Pose2& motion : {Pose2(0.3, -0.7, 0.7), Pose2(-2.0, 1.5, -2.1), Pose2(5.0, 4.0, 2.9),
+                              Pose2(0.0, 0.0, -0.35)}) {
+    const OccupancyGrid moved_grid = test::RigidlyMoved(grid, motion);
+    const ObstacleField moved_field(*arm_, moved_grid);
+    const Manipulator based(arm_->name(), arm_->modules(), motion);
+    SolveOptions moved;
+    moved.base = motion;
+    for (const Pose2& t : Targets()) {
+      const Pose2 target(t.x() + 0.0123, t.y() + 0.0371, t.theta() + 0.0017);
+      const Solution a = solver.Solve(target, &field);
+      const Solution b = solver.Solve(motion * target, &moved_field, moved);
+      same += a.states == b.states;
+      ++compared;
+      avoided += a.states != solver.Solve(target).states;
+      // Independently of the first answer: forward kinematics, error and collisions of the
+      // arm built with its base at `motion` over the turned grid.
+      const std::vector<Pose2> frames = based.ForwardKinematics(b.states);
+      EXPECT_NEAR(b.frames.back().x(), frames.back().x(), 1e-9);
+      EXPECT_NEAR(b.frames.back().y(), frames.back().y(), 1e-9);
+      EXPECT_NEAR(b.error, PoseError(frames.back(), motion * target, kDefaultLengthScaleSquared),
+                  1e-12);
+      EXPECT_EQ(b.first_colliding_module, FirstCollidingModule(moved_grid, based, b.states));
+    }
+  }
+  EXPECT_EQ(same, compared);
+  EXPECT_GT(avoided, 0);  // the blocks change some answers: the grid's turn is exercised
 }
 
 TEST_F(BaseOverrideTest, UnsetBaseIsTheManipulatorsAndANonFiniteOneIsRefused) {
