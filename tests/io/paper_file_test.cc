@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/identical_densities.h"
 #include "densik/arm_model.h"
 #include "densik/density.h"
 #include "densik/io/manipulator_file.h"
@@ -29,17 +30,6 @@ std::vector<Pose2> SomeBenchmarkTargets() {
   std::vector<Pose2> some;
   for (size_t i = 0; i < all.size(); i += 28) some.push_back(all[i]);
   return some;
-}
-
-void ExpectEqualFunctions(const DensityFunction& a, const DensityFunction& b) {
-  EXPECT_EQ(a.min_ix(), b.min_ix());
-  EXPECT_EQ(a.min_iy(), b.min_iy());
-  EXPECT_EQ(a.size_x(), b.size_x());
-  EXPECT_EQ(a.size_y(), b.size_y());
-  EXPECT_EQ(a.mirrored(), b.mirrored());
-  EXPECT_EQ(a.occupied_bins(), b.occupied_bins());
-  EXPECT_EQ(a.scale(), b.scale());
-  EXPECT_TRUE(std::equal(a.codes().begin(), a.codes().end(), b.codes().begin(), b.codes().end()));
 }
 
 class PaperFile : public testing::Test {
@@ -89,12 +79,7 @@ TEST_F(PaperFile, IsTheBuiltInArmWithTheBuiltInSettings) {
 }
 
 TEST_F(PaperFile, BuildsTheBuiltInArmsDensities) {
-  EXPECT_EQ(file_densities_->model_fingerprint(), builtin_densities_->model_fingerprint());
-  ASSERT_EQ(file_densities_->num_modules(), builtin_densities_->num_modules());
-  for (int i = 0; i + 1 < file_densities_->num_modules(); ++i) {
-    SCOPED_TRACE(i);
-    ExpectEqualFunctions(file_densities_->AfterModule(i), builtin_densities_->AfterModule(i));
-  }
+  test::ExpectIdenticalDensities(*file_densities_, *builtin_densities_);
 }
 
 TEST_F(PaperFile, AnswersTheBenchmarkAsTheBuiltInArm) {

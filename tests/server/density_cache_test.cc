@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../common/file_bytes.h"
+#include "../common/identical_densities.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
 
@@ -36,17 +37,6 @@ class DensityCacheTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-void ExpectSameFunction(const DensityFunction& a, const DensityFunction& b) {
-  EXPECT_EQ(a.min_ix(), b.min_ix());
-  EXPECT_EQ(a.min_iy(), b.min_iy());
-  EXPECT_EQ(a.size_x(), b.size_x());
-  EXPECT_EQ(a.size_y(), b.size_y());
-  EXPECT_EQ(a.mirrored(), b.mirrored());
-  EXPECT_EQ(a.occupied_bins(), b.occupied_bins());
-  EXPECT_EQ(a.scale(), b.scale());
-  EXPECT_TRUE(std::ranges::equal(a.codes(), b.codes()));
-}
-
 TEST_F(DensityCacheTest, StoredDensitiesLoadBackIdentical) {
   const SectionDensities built = SectionDensities::Build(arm_, spec_);
   StoreDensityCache(dir_, arm_, built);  // creates the missing folder
@@ -55,15 +45,7 @@ TEST_F(DensityCacheTest, StoredDensitiesLoadBackIdentical) {
   const CacheLoadResult loaded = LoadDensityCache(dir_, arm_, spec_);
   ASSERT_EQ(loaded.status, CacheStatus::kLoaded) << loaded.detail;
   ASSERT_TRUE(loaded.densities.has_value());
-  const SectionDensities& d = *loaded.densities;
-  EXPECT_EQ(d.num_modules(), built.num_modules());
-  EXPECT_EQ(d.model_fingerprint(), built.model_fingerprint());
-  EXPECT_EQ(d.spec().cell_size, spec_.cell_size);
-  EXPECT_EQ(d.spec().orientation_bins, spec_.orientation_bins);
-  for (int i = 0; i + 1 < arm_.num_modules(); ++i) {
-    SCOPED_TRACE(i);
-    ExpectSameFunction(d.AfterModule(i), built.AfterModule(i));
-  }
+  test::ExpectIdenticalDensities(*loaded.densities, built);
 }
 
 TEST_F(DensityCacheTest, ACorruptedFileIsRefused) {
