@@ -3,7 +3,7 @@
 # bounded time on its seed corpus, after replaying every seed and regression input.
 # Usage: scripts/fuzz.sh [seconds-per-target]   (default 300)
 #   FUZZ_BUILD_DIR   build folder (default build/fuzz)
-#   FUZZ_TARGETS     targets to run (default: all five)
+#   FUZZ_TARGETS     targets to run (default: all six)
 #   FUZZ_BUILD_TESTS ON to build the test suite in the same folder (scripts/test.sh does, to
 #                    run the suite under the same ASan + UBSan build); default OFF
 #   JOBS             build jobs (default nproc)
@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 
 SECONDS_PER_TARGET=${1:-300}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build/fuzz}
-TARGETS=${FUZZ_TARGETS:-"solve solve_batch put_obstacle_map map_io density_cache"}
+TARGETS=${FUZZ_TARGETS:-"solve solve_batch put_obstacle_map map_io density_cache manipulator_file"}
 JOBS=${JOBS:-$(nproc)}
 CXX_FOR_FUZZ=${FUZZ_CXX:-clang++}
 

@@ -2,7 +2,8 @@
 #   densik_fuzz_replay_<target>: a plain executable (replay_main.cc) that the regular and the
 #       sanitizer builds run as a ctest over the seed corpus and the regression inputs;
 #   fuzz_<target>: with DENSIK_FUZZ=ON (clang), linked with libFuzzer (scripts/fuzz.sh).
-set(DENSIK_FUZZ_TARGETS solve solve_batch put_obstacle_map map_io density_cache)
+set(DENSIK_FUZZ_TARGETS solve solve_batch put_obstacle_map map_io density_cache
+    manipulator_file)
 set(DENSIK_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(densik_fuzz_support STATIC fuzz_support.cc)
@@ -30,5 +31,6 @@ if(DENSIK_BUILD_TESTS)
   add_executable(densik-fuzz-corpus make_corpus.cc)
   target_link_libraries(densik-fuzz-corpus PRIVATE densik_fuzz_support)
   target_compile_definitions(densik-fuzz-corpus PRIVATE
-    DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench")
+    DENSIK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/bench"
+    DENSIK_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/manipulators")
 endif()

@@ -209,6 +209,25 @@ void CacheSeeds() {
   Write(t, "header_only", std::string(1, '\0') + file.substr(0, kHeader));
 }
 
+void ManipulatorFileSeeds() {
+  const std::string t = "manipulator_file";
+  for (const auto& entry : fs::directory_iterator(DENSIK_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".yaml") continue;
+    Write(t, "example_" + entry.path().stem().string(), densik::ReadFile(entry.path()));
+  }
+  Write(t, "bad_unknown_kind", "name: a\nmodules:\n  - kind: wheel\n    length: 1\n");
+  Write(t, "bad_repeat_zero",
+        "name: a\nmodules:\n  - kind: revolute\n    length: 1\n    angles: [0]\n"
+        "    repeat: 0\n");
+  Write(t, "bad_alias_bodies",
+        "name: a\nmodules:\n  - kind: custom\n    states:\n      - {x: 1, y: 0, theta: 0, "
+        "body: &b [[0, 0], [1, 0]]}\n      - {x: 1, y: 0, theta: 0.1, body: *b}\n"
+        "    repeat: 100000\n");
+  Write(t, "huge_lengths",
+        "name: a\nmodules:\n  - kind: revolute\n    length: 1e308\n    angles: [0, 1]\n"
+        "    repeat: 3\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -222,6 +241,7 @@ int main(int argc, char** argv) {
   PutSeeds();
   MapIoSeeds();
   CacheSeeds();
+  ManipulatorFileSeeds();
   std::printf("wrote the seed corpus under %s\n", root.c_str());
   return 0;
 }
