@@ -12,6 +12,7 @@ add_library(densik_core
   src/solver.cc
   src/reach.cc
   src/search.cc
+  src/fewest_switches.cc
   src/module_kinds.cc
   src/arm_model.cc
   src/density_memory.cc

@@ -14,6 +14,7 @@ add_executable(densik_core_tests
   sectors_test.cc
   solver_test.cc
   search_test.cc
+  fewest_switches_test.cc
   module_kinds_test.cc
   arm_model_test.cc
   density_memory_test.cc
