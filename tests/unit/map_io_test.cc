@@ -106,6 +106,31 @@ TEST_F(MapIoTest, RejectsBadTargetFiles) {
                     {"empty_field.csv"});
 }
 
+TEST_F(MapIoTest, LoadsPathsCsv) {
+  const std::vector<std::vector<Pose2>> paths = LoadPathsCsv(
+      Write("paths.csv", "path,step,x,y,theta\n0,0,1,2,0.5\n0,1,1.1,2,0.5\n\n7,0,-3,4,-1\n"));
+  ASSERT_EQ(paths.size(), 2u);
+  ASSERT_EQ(paths[0].size(), 2u);
+  ASSERT_EQ(paths[1].size(), 1u);
+  EXPECT_DOUBLE_EQ(paths[0][1].x(), 1.1);
+  EXPECT_DOUBLE_EQ(paths[1][0].y(), 4.0);
+  EXPECT_DOUBLE_EQ(paths[1][0].theta(), -1.0);
+  EXPECT_TRUE(LoadPathsCsv(Write("header.csv", "path,step,x,y,theta\n")).empty());
+}
+
+TEST_F(MapIoTest, RejectsBadPathFiles) {
+  ExpectFormatError([&] { LoadPathsCsv(Write("skip.csv", "h\n0,0,1,2,3\n0,2,1,2,3\n")); },
+                    {"skip.csv", "line 3", "step"});
+  ExpectFormatError([&] { LoadPathsCsv(Write("start.csv", "h\n0,1,1,2,3\n")); },
+                    {"start.csv", "line 2", "step"});
+  ExpectFormatError([&] { LoadPathsCsv(Write("half.csv", "h\n0.5,0,1,2,3\n")); },
+                    {"half.csv", "whole"});
+  ExpectFormatError([&] { LoadPathsCsv(Write("short.csv", "h\n0,0,1,2\n")); },
+                    {"short.csv", "line 2", "path,step,x,y,theta"});
+  ExpectFormatError([&] { LoadPathsCsv(Write("nan.csv", "h\n0,0,1,nan,3\n")); },
+                    {"nan.csv", "y"});
+}
+
 TEST(BenchmarkDataTest, Map1000HasTheDocumentedShape) {
   const OccupancyGrid grid =
       io::LoadMapServerMap(fs::path(DENSIK_TEST_DATA_DIR) / "bench" / "map_1000.yaml");
