@@ -2,7 +2,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(benchmark REQUIRED)
 
-add_executable(densik-sim densik_sim.cc sim_report.cc sim_variant.cc)
+add_executable(densik-sim densik_sim.cc sim_report.cc sim_variant.cc sim_paths.cc)
 target_link_libraries(densik-sim PRIVATE densik::core densik::io densik::svg CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
 

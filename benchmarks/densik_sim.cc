@@ -27,6 +27,7 @@
 #include "densik/viz/arm_figure.h"
 #include "densik/viz/svg_document.h"
 #include "densik/viz/tradeoff_plot.h"
+#include "sim_paths.h"
 #include "sim_report.h"
 #include "sim_variant.h"
 
@@ -53,6 +54,7 @@ struct SimOptions {
   std::string json_file;
   std::string svg_file;
   std::string plot_file;
+  std::string paths_file;
 };
 
 void AddFlags(CLI::App& app, SimOptions& o) {
@@ -88,6 +90,10 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--svg", o.svg_file, "draw sample configurations over the first map (SVG)");
   app.add_option("--plot", o.plot_file,
                  "plot convergence against time per query for every variant (SVG)");
+  app.add_option("--paths", o.paths_file,
+                 "instead of Table 1: solve the target paths of this CSV (path,step,x,y,theta) "
+                 "in turn, each preset independently and with the fewest-switches objective; "
+                 "path k over map k mod the number of maps");
 }
 
 struct Workload {
@@ -210,6 +216,12 @@ class Experiment {
   }
 
   const densik::Manipulator& manipulator() const { return manipulator_; }
+  const densik::Searcher& searcher() const { return searcher_; }
+  std::vector<const densik::ObstacleField*> fields() const {
+    std::vector<const densik::ObstacleField*> out;
+    for (const densik::ObstacleField& f : fields_) out.push_back(&f);
+    return out;
+  }
   densik::sim::RunFacts facts() const {
     return {static_cast<int>(workloads_.size()), build_s_, densities_.memory_bytes(),
             reach_ ? &*reach_ : nullptr, reach_build_s_};
@@ -275,6 +287,33 @@ std::string SampleFigure(const Experiment& e, const Workload& first, const Varia
   return densik::viz::ArmFigureSvg(figure);
 }
 
+// densik-sim --paths: every preset, independently and with the fewest-switches objective.
+int RunPaths(const SimOptions& o, const std::vector<Workload>& workloads) {
+  std::vector<std::vector<Pose2>> paths;
+  try {
+    paths = densik::LoadPathsCsv(o.paths_file);
+  } catch (const std::exception& e) {
+    std::cerr << "densik-sim: " << e.what() << "\n";
+    return 1;
+  }
+  const Experiment experiment(o, workloads, true);
+  const auto budget = std::chrono::nanoseconds(static_cast<int64_t>(o.time_budget_ms * 1e6));
+  std::vector<densik::sim::PathReport> reports;
+  for (densik::SearchPreset preset :
+       {densik::SearchPreset::kFast, densik::SearchPreset::kBalanced, densik::SearchPreset::kExact}) {
+    for (bool fewest : {false, true}) {
+      reports.push_back(densik::sim::RunPaths(experiment.searcher(), paths, experiment.fields(),
+                                              preset, fewest, budget));
+    }
+  }
+  densik::sim::PrintPathReports(reports, paths.size(), workloads.size());
+  if (!o.json_file.empty() &&
+      !WriteFile(o.json_file, densik::sim::PathReportsJson(reports).dump(2) + "\n")) {
+    return 1;
+  }
+  return 0;
+}
+
 int Run(const SimOptions& o) {
   std::vector<Variant> variants;
   try {
@@ -294,6 +333,7 @@ int Run(const SimOptions& o) {
     std::cerr << "densik-sim: " << e.what() << "\n";
     return 1;
   }
+  if (!o.paths_file.empty()) return RunPaths(o, workloads);
   const bool any_search =
       std::any_of(variants.begin(), variants.end(), [](const Variant& v) { return v.search; });
   const Experiment experiment(o, workloads, any_search);

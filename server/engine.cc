@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "densik/fewest_switches.h"
 #include "densik/wire/digest.h"
 #include "densik/wire/enums.h"
 #include "densik/wire/error_reason.h"
@@ -127,12 +128,22 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
 
 void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                       const ObstacleField* obstacles, const SearchOptions& options,
-                      v1::SolveResponse* response) {
-  const SearchResult result = manipulator.searcher().Search(target, obstacles, options);
+                      const PresentConfiguration& present, v1::SolveResponse* response) {
+  SearchResult result;
+  bool minimal = false;
+  if (present.fewest_switches) {
+    SwitchSearchResult fewest =
+        SearchFewestSwitches(manipulator.searcher(), target, obstacles, options, present.states);
+    result = std::move(fewest.search);
+    minimal = fewest.minimal;
+  } else {
+    result = manipulator.searcher().Search(target, obstacles, options);
+  }
   const v1::Outcome outcome =
       wire::ClassifyOutcome(result, target, manipulator.manipulator, options.solve);
   outcome_counters_[outcome]->Increment();
   wire::FromSearchResult(result, outcome, response);
+  wire::SetSwitches(present.states, result.solution, minimal, response);
 }
 
 grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response,
@@ -149,6 +160,10 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
   const LoadedManipulator* manipulator = nullptr;
   if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
   ApplyArmSettings(manipulator->settings, query.tolerance_set, &query.options.solve);
+  if (grpc::Status s = wire::CheckCurrentStates(query.current_states, manipulator->manipulator);
+      !s.ok()) {
+    return s;
+  }
   try {
     std::shared_ptr<const ObstacleField> obstacles;
     if (grpc::Status s =
@@ -156,7 +171,8 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
         !s.ok()) {
       return s;
     }
-    SolveOne(*manipulator, query.target, obstacles.get(), query.options, response);
+    SolveOne(*manipulator, query.target, obstacles.get(), query.options,
+             {query.current_states, query.fewest_switches}, response);
   } catch (const std::exception& e) {
     // Validation should have caught anything the core rejects; this is a bug if it happens.
     return grpc::Status(grpc::StatusCode::INTERNAL, std::string("solve failed: ") + e.what());
@@ -168,6 +184,11 @@ grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob
   if (grpc::Status s = wire::ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
   if (grpc::Status s = Lookup(job->query.manipulator, &job->manipulator); !s.ok()) return s;
   ApplyArmSettings(job->manipulator->settings, job->query.tolerance_set, &job->query.options.solve);
+  if (grpc::Status s =
+          wire::CheckCurrentStates(job->query.current_states, job->manipulator->manipulator);
+      !s.ok()) {
+    return s;
+  }
   try {
     return ResolveObstacles(job->query.obstacles, *job->manipulator, job->query.outside_occupied,
                             &job->obstacles);
@@ -228,7 +249,9 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
           }
           for (int k = begin; k < std::min(begin + kChunk, n); ++k) {
             SolveOne(*job.manipulator, job.query.targets[static_cast<size_t>(k)],
-                     job.obstacles.get(), job.query.options, results->mutable_results(k));
+                     job.obstacles.get(), job.query.options,
+                     {job.query.current_states, job.query.fewest_switches},
+                     results->mutable_results(k));
           }
         }
       } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -144,9 +145,14 @@ class Engine {
   grpc::Status Lookup(const std::string& name, const LoadedManipulator** out) const;
   grpc::Status ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
                                 bool outside_occupied, std::shared_ptr<const ObstacleField>* out);
+  // The arm's present configuration of a query (validated) and whether to switch fewest.
+  struct PresentConfiguration {
+    std::span<const int> states;
+    bool fewest_switches = false;
+  };
   void SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                 const ObstacleField* obstacles, const SearchOptions& options,
-                v1::SolveResponse* response);
+                const PresentConfiguration& present, v1::SolveResponse* response);
 
   RequestLimits limits_;
   MapRegistry maps_;

@@ -22,12 +22,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Levels searched before the ordinary search when the options do not prove a minimum: levels 0
-// and 1 cost a few microseconds, and a target that moved a little is usually met there.
-constexpr int kCheapLevels = 2;
+// Levels searched exhaustively before the ordinary search: a target that moved a little is
+// usually met within two switches, and these levels cost microseconds to a few hundred.
+constexpr int kCheapLevels = 3;
 // With a budget (or a mode that is not exhaustive) the levels after the ordinary search stop
 // here, each within the options' node budget.
-constexpr int kBudgetedLevels = 3;
+constexpr int kBudgetedLevels = 4;
 
 void ValidateCurrent(const Manipulator& manipulator, std::span<const int> current) {
   if (static_cast<int>(current.size()) != manipulator.num_modules()) {
@@ -208,9 +208,10 @@ Solution FoundSolution(const Manipulator& arm, const std::vector<int>& states, c
   return s;
 }
 
-bool ProvesMinimum(const SearchOptions& options) {
-  return options.mode == SearchMode::kDepthFirst && options.node_budget == 0 &&
-         options.time_budget.count() == 0;
+// Whether the levels run without a node budget, so that each is exhaustive unless the time
+// budget cuts it (which the level reports).
+bool ExhaustiveLevels(const SearchOptions& options) {
+  return options.mode == SearchMode::kDepthFirst && options.node_budget == 0;
 }
 
 }  // namespace
@@ -223,7 +224,7 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
   const Manipulator& arm = searcher.solver().manipulator();
   ValidateQuery(arm, target, obstacles, options.solve);
   ValidateCurrent(arm, current);
-  const bool exact = ProvesMinimum(options);
+  const bool exact = ExhaustiveLevels(options);
   SwitchLevels levels(searcher, target, obstacles, options, current);
   SwitchSearchResult result;
   auto finish = [&](int level, bool lower_levels_exhausted) {
@@ -244,8 +245,14 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
     all_exhausted = all_exhausted && levels.exhausted();
   }
 
-  // The ordinary search: the verdict, and an upper bound on the switches.
-  result.search = searcher.Search(target, obstacles, options);
+  // The ordinary search: the verdict, and an upper bound on the switches. It gets what is left
+  // of the time budget, so that the whole query keeps to it.
+  SearchOptions ordinary_options = options;
+  if (options.time_budget.count() > 0) {
+    const auto left = options.time_budget - (Clock::now() - start);
+    ordinary_options.time_budget = std::max(left, std::chrono::nanoseconds(1));
+  }
+  result.search = searcher.Search(target, obstacles, ordinary_options);
   const Solution& ordinary = result.search.solution;
   if (!ordinary.converged) {
     result.switches = CountSwitches(current, ordinary.states);

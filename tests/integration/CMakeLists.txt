@@ -12,6 +12,7 @@ add_executable(densik_integration_tests
   search_service_test.cc
   error_details_test.cc
   manipulator_files_test.cc
+  fewest_switches_service_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
   densik::service densik::proto densik::core densik::io OpenSSL::Crypto GTest::gtest GTest::gtest_main)
@@ -24,4 +25,5 @@ add_dependencies(densik_integration_tests densik-server)
 densik_add_gtests(EXECUTABLE densik_integration_tests PREFIX integration
   NAMES ServiceTest ServiceMetricsTest ValidationTest StartupTest CacheTest ShutdownTest SearchServiceTest
         ErrorDetailsTest ManipulatorFilesTest ManipulatorFilesConfigTest MovingBaseTest
+        FewestSwitchesServiceTest
   TIMEOUT 300 LABELS integration)

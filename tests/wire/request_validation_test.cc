@@ -6,6 +6,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "densik/wire/error_reason.h"
 
@@ -192,6 +193,40 @@ TEST(RequestValidation, Batch) {
   const grpc::Status over = ToBatchQuery(request, limits, &query);
   ExpectRejected(over, grpc::StatusCode::RESOURCE_EXHAUSTED, "targets");
   EXPECT_EQ(ParseErrorDetails(over).metadata.at("limit"), "3");
+}
+
+TEST(RequestValidation, PresentConfigurationAndObjective) {
+  v1::SolveRequest request = ValidRequest();
+  for (int s : {0, 2, 4}) request.add_current_states(s);
+  request.mutable_options()->set_objective(v1::OBJECTIVE_FEWEST_SWITCHES);
+  SolveQuery query;
+  ASSERT_TRUE(ToSolveQuery(request, {}, &query).ok());
+  EXPECT_EQ(query.current_states, (std::vector<int>{0, 2, 4}));
+  EXPECT_TRUE(query.fewest_switches);
+
+  v1::SolveRequest none = ValidRequest();
+  none.mutable_options()->set_objective(v1::OBJECTIVE_FEWEST_SWITCHES);
+  ExpectInvalid(Solve(none), "current_states");
+  v1::SolveRequest unknown = ValidRequest();
+  unknown.mutable_options()->set_objective(static_cast<v1::Objective>(7));
+  ExpectInvalid(Solve(unknown), "options.objective");
+  v1::SolveBatchRequest batch;
+  batch.add_targets()->set_x(3.0);
+  batch.mutable_options()->set_objective(v1::OBJECTIVE_FEWEST_SWITCHES);
+  BatchQuery batch_query;
+  ExpectInvalid(ToBatchQuery(batch, {}, &batch_query), "current_states");
+  batch.add_current_states(1);
+  EXPECT_TRUE(ToBatchQuery(batch, {}, &batch_query).ok());
+  EXPECT_EQ(batch_query.current_states, (std::vector<int>{1}));
+}
+
+TEST(RequestValidation, PresentConfigurationAgainstTheManipulator) {
+  const Manipulator arm = MakePaperManipulator(3);
+  EXPECT_TRUE(CheckCurrentStates(std::vector<int>{}, arm).ok());
+  EXPECT_TRUE(CheckCurrentStates(std::vector<int>{0, 4, 2}, arm).ok());
+  ExpectInvalid(CheckCurrentStates(std::vector<int>{0, 4}, arm), "current_states");
+  ExpectInvalid(CheckCurrentStates(std::vector<int>{0, 5, 2}, arm), "current_states[1]");
+  ExpectInvalid(CheckCurrentStates(std::vector<int>{0, 1, -1}, arm), "current_states[2]");
 }
 
 TEST(RequestValidation, UploadedGridIsRequired) {

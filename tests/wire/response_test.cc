@@ -65,6 +65,18 @@ TEST(WireResponse, ClientRequestReadsBackAsSent) {
   EXPECT_EQ(query.obstacles.grid->cells(), grid.cells());
 }
 
+TEST(WireResponse, SwitchesAgainstThePresentConfiguration) {
+  Solution solution;
+  solution.states = {0, 2, 4, 1};
+  v1::SolveResponse none;
+  SetSwitches(std::vector<int>{}, solution, false, &none);
+  EXPECT_FALSE(none.has_switches());
+  v1::SolveResponse counted;
+  SetSwitches(std::vector<int>{0, 1, 4, 3}, solution, true, &counted);
+  EXPECT_EQ(counted.switches(), 2);
+  EXPECT_TRUE(counted.switches_minimal());
+}
+
 TEST(WireResponse, PutObstacleMapAnswer) {
   Digest id{};
   id[0] = 0xab;

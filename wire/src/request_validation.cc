@@ -79,7 +79,45 @@ grpc::Status ToBase(const Request& request, SolveOptions* out) {
   return grpc::Status::OK;
 }
 
+// The present configuration and the objective that needs it. Its length and ranges depend on
+// the manipulator: CheckCurrentStates.
+template <typename Request>
+grpc::Status ToCurrentStates(const Request& request, std::vector<int>* current,
+                             bool* fewest_switches) {
+  const v1::Objective objective = request.options().objective();
+  if (!v1::Objective_IsValid(objective)) {
+    return Invalid("options.objective", fmt::format("unknown value {}", static_cast<int>(objective)));
+  }
+  *fewest_switches = objective == v1::OBJECTIVE_FEWEST_SWITCHES;
+  if (*fewest_switches && request.current_states().empty()) {
+    return Invalid("current_states",
+                   "required by options.objective OBJECTIVE_FEWEST_SWITCHES: the arm's present "
+                   "state of every module");
+  }
+  current->assign(request.current_states().begin(), request.current_states().end());
+  return grpc::Status::OK;
+}
+
 }  // namespace
+
+grpc::Status CheckCurrentStates(std::span<const int> current, const Manipulator& manipulator) {
+  if (current.empty()) return grpc::Status::OK;
+  if (static_cast<int>(current.size()) != manipulator.num_modules()) {
+    return Invalid("current_states",
+                   fmt::format("{} states for the {} modules of {}", current.size(),
+                               manipulator.num_modules(), manipulator.name()));
+  }
+  for (int i = 0; i < manipulator.num_modules(); ++i) {
+    const int state = current[static_cast<size_t>(i)];
+    const int states = static_cast<int>(manipulator.module(i).states.size());
+    if (state < 0 || state >= states) {
+      return Invalid(fmt::format("current_states[{}]", i),
+                     fmt::format("state {} out of range: module {} has states 0 to {}", state, i,
+                                 states - 1));
+    }
+  }
+  return grpc::Status::OK;
+}
 
 grpc::Status ToPose(const v1::Pose2D& pose, std::string_view field, Pose2* out) {
   return ToPoseNamed(
@@ -235,6 +273,10 @@ grpc::Status ToSharedFields(const Request& request, const RequestLimits& limits,
   }
   out->tolerance_set = request.options().has_tolerance();
   if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
+  if (grpc::Status s = ToCurrentStates(request, &out->current_states, &out->fewest_switches);
+      !s.ok()) {
+    return s;
+  }
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);
 }
 

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "densik/fewest_switches.h"
 #include "densik/wire/enums.h"
 #include "densik/wire/geometry.h"
 
@@ -46,6 +47,13 @@ void FromSearchResult(const SearchResult& result, v1::Outcome outcome, v1::Solve
   FromSolution(result.solution, outcome, out);
   out->set_verdict(ToWire(result.verdict));
   out->set_search_nodes(result.nodes);
+}
+
+void SetSwitches(std::span<const int> current, const Solution& solution, bool minimal,
+                 v1::SolveResponse* out) {
+  if (current.empty()) return;
+  out->set_switches(CountSwitches(current, solution.states));
+  out->set_switches_minimal(minimal);
 }
 
 void FromResponse(const v1::SolveResponse& response, Solution* out) {

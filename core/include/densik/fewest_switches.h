@@ -32,9 +32,10 @@ struct SwitchSearchResult {
 /// by the searcher's reachability bound, the rest of a chain that may switch no more taken as
 /// it is in O(1). The first level with a solution gives the fewest switches; the ordinary
 /// search of `options` (run when the cheap levels find nothing) gives an upper bound and the
-/// verdict. With SearchMode::kDepthFirst and no budget every level below the answer is
-/// exhausted, which proves the minimum; with a node or time budget, or another mode, the
-/// levels are capped and the answer is the best found.
+/// verdict. With SearchMode::kDepthFirst and no node budget every level up to the answer is
+/// exhausted, which proves the minimum (unless the time budget cuts a level short); with a
+/// node budget, or another mode, the levels after the cheap ones are capped and the answer is
+/// the best found.
 /// @throws std::invalid_argument when `current` has a wrong length or a state out of range,
 ///         or on invalid options or target (as Searcher::Search).
 SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& target,

@@ -31,6 +31,11 @@ struct SolveQuery {
   /// Whether the request set a tolerance; if not, the manipulator's default applies
   /// (options.solve.tolerance holds the paper's until then).
   bool tolerance_set = false;
+  /// The arm's present configuration (empty = unknown); checked against the manipulator by
+  /// CheckCurrentStates once it is known.
+  std::vector<int> current_states;
+  /// OBJECTIVE_FEWEST_SWITCHES (current_states is then not empty).
+  bool fewest_switches = false;
 };
 
 /// A validated SolveBatchRequest.
@@ -41,6 +46,8 @@ struct BatchQuery {
   SearchOptions options;
   bool outside_occupied = false;
   bool tolerance_set = false;
+  std::vector<int> current_states;
+  bool fewest_switches = false;
 };
 
 }  // namespace densik::wire

@@ -4,11 +4,13 @@
 // INVALID_FIELD (LIMIT_EXCEEDED) with a BadRequest field violation of that path.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
 #include <grpcpp/support/status.h>
 
+#include "densik/manipulator.h"
 #include "densik/obstacle_map.h"
 #include "densik/se2.h"
 #include "densik/search.h"
@@ -48,6 +50,11 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
 /// (RESOURCE_EXHAUSTED).
 grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
                           BatchQuery* out);
+
+/// The request's current_states against the manipulator it names: one state per module, each
+/// in the module's range (INVALID_ARGUMENT naming "current_states" or "current_states[i]").
+/// Empty is valid (no present configuration).
+grpc::Status CheckCurrentStates(std::span<const int> current, const Manipulator& manipulator);
 
 /// The grid of a PutObstacleMap (required), validated as ToGrid; its outside_occupied is false
 /// (each request says its own).

@@ -2,6 +2,8 @@
 // SolveResponse, a client reads the solution back; and PutObstacleMap's answer.
 #pragma once
 
+#include <span>
+
 #include <cstdint>
 
 #include "densik/manipulator.h"
@@ -24,6 +26,11 @@ void FromSolution(const Solution& solution, v1::Outcome outcome, v1::SolveRespon
 
 /// FromSolution of the result's solution, plus its verdict and search nodes.
 void FromSearchResult(const SearchResult& result, v1::Outcome outcome, v1::SolveResponse* out);
+
+/// The switches of an answer against the request's present configuration (nothing when it
+/// gave none), and whether the search proved them fewest.
+void SetSwitches(std::span<const int> current, const Solution& solution, bool minimal,
+                 v1::SolveResponse* out);
 
 /// The solution a response holds: states, frames (whole triples only), end pose, error,
 /// collision_free, first_colliding_module, converged and solve_time (the server's).
