@@ -299,8 +299,8 @@ int RunPaths(const SimOptions& o, const std::vector<Workload>& workloads) {
   const Experiment experiment(o, workloads, true);
   const auto budget = std::chrono::nanoseconds(static_cast<int64_t>(o.time_budget_ms * 1e6));
   std::vector<densik::sim::PathReport> reports;
-  for (densik::SearchPreset preset :
-       {densik::SearchPreset::kFast, densik::SearchPreset::kBalanced, densik::SearchPreset::kExact}) {
+  for (densik::SearchPreset preset : {densik::SearchPreset::kFast, densik::SearchPreset::kBalanced,
+                                      densik::SearchPreset::kExact}) {
     for (bool fewest : {false, true}) {
       reports.push_back(densik::sim::RunPaths(experiment.searcher(), paths, experiment.fields(),
                                               preset, fewest, budget));

@@ -73,9 +73,10 @@ PathReport RunPaths(const Searcher& searcher, const std::vector<std::vector<Pose
 }
 
 void PrintPathReports(const std::vector<PathReport>& reports, size_t paths, size_t maps) {
-  std::printf("\n%zu paths over %zu maps (tolerance 0.2): each waypoint in turn, the arm moving "
-              "to every converged answer\n",
-              paths, maps);
+  std::printf(
+      "\n%zu paths over %zu maps (tolerance 0.2): each waypoint in turn, the arm moving "
+      "to every converged answer\n",
+      paths, maps);
   std::printf("%-26s %10s %14s %12s %10s %10s %10s %10s\n", "preset / objective", "converged",
               "switches/step", "zero-switch", "proved min", "median us", "p99 us", "max us");
   for (const PathReport& r : reports) {

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "densik/sectors.h"
 #include "densik/search.h"
+#include "densik/sectors.h"
 
 namespace densik::sim {
 

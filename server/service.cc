@@ -9,6 +9,7 @@
 #include "densik/wire/error_reason.h"
 #include "densik/wire/status_names.h"
 #include "metrics.h"
+#include "stream_follow.h"
 
 namespace densik::server {
 
@@ -75,12 +76,14 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
     }
     const Clock::time_point start = Clock::now();
     response_.Clear();
+    follow_.Apply(&request_);
     const grpc::Status status = engine_.Solve(request_, &response_, deadline_);
     metrics_.Record(ServiceMetrics::kSolveStream, status, start, peer_);
     if (!status.ok()) {
       Finish(status);
       return;
     }
+    follow_.Record(response_);
     StartWrite(&response_);
   }
 
@@ -107,6 +110,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::SolveRequest, v1:
   const std::chrono::system_clock::time_point deadline_;  // the stream's
   v1::SolveRequest request_;
   v1::SolveResponse response_;
+  StreamFollow follow_;
 };
 
 // Finishes a unary call on gRPC's default reactor. A reactor of our own would have gRPC run

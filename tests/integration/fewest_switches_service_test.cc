@@ -99,6 +99,7 @@ TEST_F(FewestSwitchesServiceTest, ABatchCountsSwitchesAgainstOnePresentConfigura
   for (const Pose2& t : targets) *batch.add_targets() = ToWire(t);
   batch.mutable_options()->set_objective(v1::OBJECTIVE_FEWEST_SWITCHES);
   batch.mutable_options()->set_preset(v1::SEARCH_PRESET_EXACT);
+  batch.mutable_options()->set_time_budget_ms(1000.0);  // time to prove, on a busy machine
   for (int s : present) batch.add_current_states(s);
   v1::SolveBatchResponse answers;
   ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &answers).ok());
@@ -111,6 +112,45 @@ TEST_F(FewestSwitchesServiceTest, ABatchCountsSwitchesAgainstOnePresentConfigura
     EXPECT_TRUE(r.switches_minimal());
   }
   EXPECT_GT(answers.results(2).switches(), 0);  // 12 units out needs some modules bent
+}
+
+// A controller streams targets only: with follow, each request starts from the last converged
+// answer, so the stream's answers equal unary calls that pass those states themselves.
+TEST_F(FewestSwitchesServiceTest, AFollowingStreamStartsEachRequestFromTheLastAnswer) {
+  const std::vector<Pose2> path = LoadPathsCsv(kBenchDir / "paths.csv")[3];
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto stream = stub_->SolveStream(&context);
+  std::vector<int> present;
+  int followed = 0;
+  for (size_t k = 0; k < path.size(); ++k) {
+    v1::SolveRequest request = Request(path[k], {}, k > 0);
+    request.set_follow(k == 0);  // the first request turns following on for the stream
+    if (k > 0 && present.empty()) request.mutable_options()->clear_objective();
+    ASSERT_TRUE(stream->Write(request));
+    v1::SolveResponse streamed;
+    ASSERT_TRUE(stream->Read(&streamed));
+    v1::SolveResponse unary;
+    ASSERT_TRUE(
+        stub_->Solve(Context().get(), Request(path[k], present, k > 0 && !present.empty()), &unary)
+            .ok());
+    // The same query: the same answer, unless a time budget cut one of the two searches.
+    if (unary.switches_minimal() == streamed.switches_minimal() && unary.has_switches()) {
+      EXPECT_EQ(streamed.switches(), unary.switches()) << "waypoint " << k;
+    }
+    if (unary.switches_minimal() && streamed.switches_minimal()) {
+      EXPECT_TRUE(SameAnswer(streamed, unary)) << "waypoint " << k;
+    }
+    EXPECT_EQ(streamed.has_switches(), !present.empty());
+    if (!present.empty()) {
+      ++followed;
+      EXPECT_EQ(streamed.switches(), Hamming(present, streamed.states()));
+    }
+    if (streamed.converged()) present.assign(streamed.states().begin(), streamed.states().end());
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+  EXPECT_GT(followed, 30);
 }
 
 TEST_F(FewestSwitchesServiceTest, CurrentStatesAndTheObjectiveAreValidated) {

@@ -86,7 +86,8 @@ grpc::Status ToCurrentStates(const Request& request, std::vector<int>* current,
                              bool* fewest_switches) {
   const v1::Objective objective = request.options().objective();
   if (!v1::Objective_IsValid(objective)) {
-    return Invalid("options.objective", fmt::format("unknown value {}", static_cast<int>(objective)));
+    return Invalid("options.objective",
+                   fmt::format("unknown value {}", static_cast<int>(objective)));
   }
   *fewest_switches = objective == v1::OBJECTIVE_FEWEST_SWITCHES;
   if (*fewest_switches && request.current_states().empty()) {
@@ -111,9 +112,9 @@ grpc::Status CheckCurrentStates(std::span<const int> current, const Manipulator&
     const int state = current[static_cast<size_t>(i)];
     const int states = static_cast<int>(manipulator.module(i).states.size());
     if (state < 0 || state >= states) {
-      return Invalid(fmt::format("current_states[{}]", i),
-                     fmt::format("state {} out of range: module {} has states 0 to {}", state, i,
-                                 states - 1));
+      return Invalid(
+          fmt::format("current_states[{}]", i),
+          fmt::format("state {} out of range: module {} has states 0 to {}", state, i, states - 1));
     }
   }
   return grpc::Status::OK;
