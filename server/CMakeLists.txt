@@ -8,10 +8,12 @@ find_package(fmt CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_library(densik_service
+  atomic_file.cc
   density_cache.cc
   engine.cc
   health.cc
   map_registry.cc
+  map_store.cc
   metrics.cc
   server.cc
   service.cc

@@ -1,16 +1,15 @@
 #include "density_cache.h"
 
+#include "atomic_file.h"
+
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <bit>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <span>
 #include <stdexcept>
@@ -255,30 +254,6 @@ CacheLoadResult Fail(CacheStatus status, std::string detail) {
   return r;
 }
 
-void ThrowErrno(const std::string& what, const std::filesystem::path& path) {
-  throw std::runtime_error("density cache: " + what + " " + path.string() + ": " +
-                           std::strerror(errno));
-}
-
-// Removes the temporary files `<path>.tmp.<pid>` that writers killed mid-write left behind
-// (their process no longer exists); those of live writers (another server sharing the folder)
-// stay. Best effort: errors are ignored.
-void RemoveStaleTemporaries(const std::filesystem::path& path) {
-  const std::string prefix = path.filename().string() + ".tmp.";
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(path.parent_path(), ec)) {
-    const std::string name = entry.path().filename().string();
-    if (!name.starts_with(prefix)) continue;
-    const std::string pid_text = name.substr(prefix.size());
-    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
-    const long pid = std::strtol(pid_text.c_str(), nullptr, 10);
-    if (pid <= 0 || pid == ::getpid()) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
-      std::filesystem::remove(entry.path(), ec);
-    }
-  }
-}
-
 }  // namespace
 
 const char* CacheStatusName(CacheStatus status) {
@@ -423,43 +398,8 @@ void StoreDensityCache(const std::filesystem::path& dir, const Manipulator& mani
                          static_cast<uint32_t>(std::max(densities.num_modules() - 1, 0)));
 
   const std::filesystem::path path = DensityCachePath(dir, manipulator);
-  RemoveStaleTemporaries(path);
-  const std::filesystem::path temp = path.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) ThrowErrno("cannot create", temp);
-  auto write_all = [&](const char* data, size_t size) {
-    while (size > 0) {
-      const ssize_t n = ::write(fd, data, size);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int saved = errno;
-        ::close(fd);
-        ::unlink(temp.c_str());
-        errno = saved;
-        ThrowErrno("cannot write", temp);
-      }
-      data += n;
-      size -= static_cast<size_t>(n);
-    }
-  };
-  write_all(header.data(), header.size());
-  write_all(payload.data(), payload.size());
-  const bool synced = ::fsync(fd) == 0;
-  const bool closed = ::close(fd) == 0;
-  if (!synced || !closed) {
-    ::unlink(temp.c_str());
-    ThrowErrno("cannot sync", temp);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    ::unlink(temp.c_str());
-    ThrowErrno("cannot rename onto", path);
-  }
-  // Make the rename itself durable.
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
+  RemoveStaleTemporaries(dir, path.filename().string() + ".tmp.");
+  WriteFileAtomically(path, {header, payload}, "density cache");
 }
 
 }  // namespace densik::server

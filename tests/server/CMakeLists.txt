@@ -6,6 +6,7 @@ add_executable(densik_server_unit_tests
   map_registry_test.cc
   thread_pool_test.cc
   density_cache_test.cc
+  map_store_test.cc
   health_test.cc
   metrics_test.cc
 )
