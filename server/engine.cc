@@ -1,6 +1,7 @@
 #include "engine.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -42,8 +43,18 @@ void LoadedManipulator::AttachReachTable(ReachTable table) {
 }
 
 Engine::Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
-               prometheus::Registry& metrics)
-    : limits_(limits), maps_(map_cache_bytes), pool_(threads) {
+               prometheus::Registry& metrics, std::unique_ptr<MapStore> map_store)
+    : limits_(limits), maps_(map_cache_bytes), map_store_(std::move(map_store)), pool_(threads) {
+  maps_loaded_from_disk_ = &prometheus::BuildCounter()
+                                .Name("densik_maps_loaded_from_disk_total")
+                                .Help("Registered maps read back from the map store (--cache-dir)")
+                                .Register(metrics)
+                                .Add({});
+  map_store_write_errors_ = &prometheus::BuildCounter()
+                                 .Name("densik_map_store_write_errors_total")
+                                 .Help("Registered maps the map store could not write")
+                                 .Register(metrics)
+                                 .Add({});
   auto& solves = prometheus::BuildCounter()
                      .Name("densik_solves_total")
                      .Help("Solves by outcome")
@@ -111,6 +122,10 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
     case ObstacleSpec::Kind::kMapId:
       *out = maps_.Field(spec.map_id, manipulator.manipulator, manipulator.settings.sectors,
                          outside_occupied);
+      if (*out == nullptr && LoadStoredMap(spec.map_id)) {
+        *out = maps_.Field(spec.map_id, manipulator.manipulator, manipulator.settings.sectors,
+                           outside_occupied);
+      }
       if (*out == nullptr) {
         const std::string id = wire::ToHex(spec.map_id);
         return wire::MakeError(grpc::StatusCode::NOT_FOUND, wire::ErrorReason::kMapNotFound,
@@ -123,6 +138,21 @@ grpc::Status Engine::ResolveObstacles(ObstacleSpec& spec, const LoadedManipulato
       return grpc::Status::OK;
   }
   return grpc::Status(grpc::StatusCode::INTERNAL, "unknown obstacle kind");
+}
+
+bool Engine::LoadStoredMap(const Digest& id) {
+  if (map_store_ == nullptr) return false;
+  std::lock_guard lock(map_load_mutex_);
+  if (maps_.Contains(id)) return true;  // read by the call that held the lock before
+  const MapLoadResult loaded = map_store_->Load(id, limits_);
+  if (loaded.status == MapFileStatus::kOtherVersion) {
+    spdlog::info("map store: {} ignored", loaded.detail);
+  }
+  if (loaded.status != MapFileStatus::kLoaded) return false;
+  if (!maps_.Put(*loaded.grid).stored) return false;
+  maps_loaded_from_disk_->Increment();
+  spdlog::info("map {} loaded from {}", wire::ToHex(id), loaded.detail);
+  return true;
 }
 
 void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
@@ -267,6 +297,19 @@ grpc::Status Engine::PutObstacleMap(const v1::PutObstacleMapRequest& request,
                            fmt::format("grid: {} bytes exceed the map cache of {} bytes "
                                        "(--map-cache-bytes); send it inline instead",
                                        put.bytes, maps_.stats().capacity_bytes));
+  }
+  if (map_store_ != nullptr) {
+    // The map is held in memory either way: a failed write only costs a restarted server
+    // this map (its clients upload it again).
+    try {
+      if (!map_store_->Store(put.id, grid)) {
+        spdlog::warn("map {} not written to the map store: larger than its bound",
+                     wire::ToHex(put.id));
+      }
+    } catch (const std::exception& e) {
+      map_store_write_errors_->Increment();
+      spdlog::warn("map {} not written to the map store: {}", wire::ToHex(put.id), e.what());
+    }
   }
   wire::ToPutObstacleMapResponse(put.id, put.already_present, put.bytes, response);
   return grpc::Status::OK;

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "densik/wire/query.h"
 #include "densik/wire/request_limits.h"
 #include "map_registry.h"
+#include "map_store.h"
 #include "thread_pool.h"
 
 namespace densik::server {
@@ -97,8 +99,11 @@ class Catalog {
 class Engine {
  public:
   /// @param threads worker threads of SolveBatch (>= 1).
+  /// @param map_store where registered maps are also written, and looked for when a solve
+  ///        names a map the registry does not hold (after a restart or an eviction); nullptr:
+  ///        memory only.
   Engine(const RequestLimits& limits, size_t map_cache_bytes, int threads,
-         prometheus::Registry& metrics);
+         prometheus::Registry& metrics, std::unique_ptr<MapStore> map_store = nullptr);
   ~Engine();
 
   /// Makes the manipulators available; until then every solve answers UNAVAILABLE. Once.
@@ -136,6 +141,8 @@ class Engine {
   grpc::Status ListManipulators(v1::ListManipulatorsResponse* response) const;
 
   const MapRegistry& maps() const { return maps_; }
+  /// The map store, or nullptr without one.
+  const MapStore* map_store() const { return map_store_.get(); }
   const RequestLimits& limits() const { return limits_; }
   /// Joins the worker threads after the queued batches; call after the server has stopped.
   void Stop() { pool_.Stop(); }
@@ -144,12 +151,19 @@ class Engine {
   grpc::Status Lookup(const std::string& name, const LoadedManipulator** out) const;
   grpc::Status ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
                                 bool outside_occupied, std::shared_ptr<const ObstacleField>* out);
+  // Registers the map of that id from the map store, if it holds a usable file; whether the
+  // registry holds the map now.
+  bool LoadStoredMap(const Digest& id);
   void SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                 const ObstacleField* obstacles, const SearchOptions& options,
                 v1::SolveResponse* response);
 
   RequestLimits limits_;
   MapRegistry maps_;
+  std::unique_ptr<MapStore> map_store_;
+  std::mutex map_load_mutex_;  // one read of a stored map at a time: misses of one id read once
+  prometheus::Counter* maps_loaded_from_disk_ = nullptr;
+  prometheus::Counter* map_store_write_errors_ = nullptr;
   ThreadPool pool_;
   std::atomic<const Catalog*> catalog_{nullptr};
   std::unique_ptr<const Catalog> owned_catalog_;

@@ -51,9 +51,14 @@ void AddFlags(CLI::App& app, ServerOptions& o) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--cache-dir", o.config.cache_dir,
-                 "folder of the density cache (empty: build at every start)");
+                 "folder of the density cache and of the registered obstacle maps (maps/), kept "
+                 "across restarts (empty: densities built at every start, maps in memory only)");
   app.add_option("--map-cache-bytes", o.config.map_cache_bytes,
                  "bound on the memory of registered obstacle maps and their prepared fields")
+      ->capture_default_str();
+  app.add_option("--map-disk-bytes", o.config.map_disk_bytes,
+                 "bound on the registered obstacle maps kept in --cache-dir/maps (least recently "
+                 "used removed first; 0: maps in memory only)")
       ->capture_default_str();
   app.add_option("--max-message-bytes", o.config.max_message_bytes,
                  "largest request or response message")

@@ -114,6 +114,24 @@ std::vector<ArmModel> ConfiguredArms(const ServerConfig& config) {
   return arms;
 }
 
+namespace {
+
+// The map store of a configuration with a cache folder; a folder that cannot be used leaves
+// the server with maps in memory only (logged), as a density cache that cannot be written does.
+std::unique_ptr<MapStore> OpenMapStore(const ServerConfig& config) {
+  if (config.cache_dir.empty() || config.map_disk_bytes == 0) return nullptr;
+  const std::filesystem::path dir = std::filesystem::path(config.cache_dir) / "maps";
+  try {
+    return std::make_unique<MapStore>(dir, config.map_disk_bytes);
+  } catch (const std::exception& e) {
+    spdlog::warn("map store {} not used: {}; registered maps are kept in memory only", dir.string(),
+                 e.what());
+    return nullptr;
+  }
+}
+
+}  // namespace
+
 Server::Server(ServerConfig config) : config_(std::move(config)) {
   arms_ = ConfiguredArms(config_);
   // Grids are checked padded for the widest sectors of any arm.
@@ -131,7 +149,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
   metrics_ = std::make_shared<RefreshedRegistry>();
   service_metrics_ = std::make_unique<ServiceMetrics>(metrics_->registry());
   engine_ = std::make_unique<Engine>(config_.limits, config_.map_cache_bytes, config_.threads,
-                                     metrics_->registry());
+                                     metrics_->registry(), OpenMapStore(config_));
   health_ = std::make_unique<HealthService>(std::vector<std::string>{kServiceName});
   service_ = std::make_unique<InverseKinematicsService>(*engine_, *service_metrics_);
   AddStateMetrics();
@@ -173,11 +191,24 @@ void Server::AddStateMetrics() {
                                        .Help("Maps evicted from the map cache")
                                        .Register(registry)
                                        .Add({});
+  prometheus::Gauge& stored_maps =
+      AddGauge(registry, "densik_map_store_files", "Map files in the map store (--cache-dir)");
+  prometheus::Gauge& stored_bytes =
+      AddGauge(registry, "densik_map_store_bytes", "Bytes of the map store's files");
+  prometheus::Gauge& store_capacity = AddGauge(registry, "densik_map_store_capacity_bytes",
+                                               "Bound of the map store (0: no map store)");
+  prometheus::Counter& refused =
+      prometheus::BuildCounter()
+          .Name("densik_map_store_refused_total")
+          .Help("Map files refused (not hashing to their name) and removed")
+          .Register(registry)
+          .Add({});
   prometheus::Gauge& inflight =
       AddGauge(registry, "densik_inflight_calls", "Calls in progress (a stream counts once)");
   prometheus::Gauge& streams = AddGauge(registry, "densik_streams_open", "SolveStream calls open");
   metrics_->AddRefresh([this, &inflight, &serving, &density_bytes, &maps, &map_bytes, &map_capacity,
-                        &evictions, &streams] {
+                        &evictions, &streams, &stored_maps, &stored_bytes, &store_capacity,
+                        &refused] {
     inflight.Set(service_metrics_->inflight());
     streams.Set(service_->open_streams());
     const MapRegistry::Stats stats = engine_->maps().stats();
@@ -186,6 +217,13 @@ void Server::AddStateMetrics() {
     map_capacity.Set(static_cast<double>(stats.capacity_bytes));
     // Mirrors the registry's count (refreshes run one at a time).
     evictions.Increment(static_cast<double>(stats.evictions) - evictions.Value());
+    if (const MapStore* store = engine_->map_store(); store != nullptr) {
+      const MapStore::Stats disk = store->stats();
+      stored_maps.Set(static_cast<double>(disk.files));
+      stored_bytes.Set(static_cast<double>(disk.bytes));
+      store_capacity.Set(static_cast<double>(disk.capacity_bytes));
+      refused.Increment(static_cast<double>(disk.refused) - refused.Value());
+    }
     const Catalog* catalog = engine_->catalog();
     serving.Set(catalog != nullptr ? 1.0 : 0.0);
     if (catalog == nullptr) return;

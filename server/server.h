@@ -38,8 +38,11 @@ using wire::RequestLimits;
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";  ///< HOST:PORT; port 0 picks a free one.
   int threads = 0;                         ///< SolveBatch and density-build threads; 0 = cores.
-  std::string cache_dir;                   ///< Density cache folder; empty = no cache.
+  /// Density cache and map store folder (maps in `<cache_dir>/maps/`); empty = neither.
+  std::string cache_dir;
   size_t map_cache_bytes = size_t{256} << 20;
+  /// Bound on the files of the map store; 0 = no map store (maps in memory only).
+  size_t map_disk_bytes = size_t{1} << 30;
   int max_message_bytes = 64 << 20;  ///< Largest request or response.
   RequestLimits limits;
   /// Empty = no metrics endpoint. A bare port (or ":PORT", "localhost:PORT") binds 127.0.0.1

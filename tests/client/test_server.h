@@ -18,6 +18,7 @@ class TestServer {
     config.listen = "127.0.0.1:" + std::to_string(port);
     config.metrics_listen.clear();
     config.cache_dir = DENSIK_TEST_CACHE_DIR;
+    config.map_disk_bytes = 0;  // maps in memory: each test sees its own first upload
     config.threads = 2;
     server_ = std::make_unique<server::Server>(config);
     server_->Start();

@@ -7,6 +7,7 @@ add_executable(densik_reliability_tests
   deadline_test.cc
   limits_test.cc
   kill9_test.cc
+  map_store_restart_test.cc
   client_retry_test.cc
   sigterm_test.cc
 )
@@ -28,6 +29,9 @@ densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability
   TIMEOUT 120 LABELS reliability server)
 densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability NAMES Kill9Test
   TIMEOUT 180 LABELS reliability server EXCLUSIVE)
+# Registered maps across a kill -9 (read back from --cache-dir/maps by the restarted server).
+densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability NAMES MapStoreRestartTest
+  TIMEOUT 120 LABELS reliability server EXCLUSIVE)
 # SIGTERM of the server binary right after SERVING (its table build is cancelled).
 densik_add_gtests(EXECUTABLE densik_reliability_tests PREFIX reliability NAMES SigtermTest
   TIMEOUT 120 LABELS reliability server EXCLUSIVE)

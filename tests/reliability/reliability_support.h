@@ -18,10 +18,12 @@ using densik::testing::MetricValue;
 using densik::testing::RequestCount;
 
 /// TestConfig with the suite's density cache, so that only the first server builds, and
-/// (unless `metrics`) no metrics endpoint.
+/// (unless `metrics`) no metrics endpoint. Maps stay in memory: a map store shared by the
+/// suite's servers would answer for maps that other tests registered.
 inline server::ServerConfig CachedConfig(bool metrics = false) {
   server::ServerConfig config = TestConfig();
   config.cache_dir = DENSIK_TEST_CACHE_DIR;
+  config.map_disk_bytes = 0;
   if (!metrics) config.metrics_listen.clear();
   return config;
 }
