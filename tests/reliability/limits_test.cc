@@ -197,5 +197,40 @@ TEST(LimitsTest, MapCacheBytesEvictsLeastRecentlyUsedAndRefusesALargerMap) {
   ExpectHealthy(server->port());
 }
 
+// With a map store the memory bound is a first tier: a map evicted from memory is read back
+// from its file by the next solve that names it, with no upload.
+TEST(LimitsTest, WithAMapStoreAMapEvictedFromMemoryIsReadBackFromDisk) {
+  SeededCacheDir cache("densik-limits-map-store");
+  server::ServerConfig config = CachedConfig();
+  config.cache_dir = cache.path().string();
+  config.map_disk_bytes = size_t{1} << 20;
+  config.map_cache_bytes = 10000;
+  auto server = StartServer(config);
+  auto stub = v1::InverseKinematics::NewStub(Connect(server->port()));
+  const server::MapRegistry& maps = server->engine().maps();
+  std::string a, b, c;
+  ASSERT_TRUE(Put(*stub, Grid(80, 50, 0.1, 1), &a).ok());
+  ASSERT_TRUE(Put(*stub, Grid(80, 50, 0.1, 2), &b).ok());
+  ASSERT_TRUE(Put(*stub, Grid(80, 50, 0.1, 3), &c).ok());  // a leaves memory
+  EXPECT_FALSE(maps.Contains(*wire::ParseHexDigest(a)));
+  EXPECT_EQ(server->engine().map_store()->stats().files, 3u);
+
+  v1::SolveRequest by_id = GoodSolveRequest();
+  by_id.set_map_id(a);
+  v1::SolveResponse response;
+  const grpc::Status s = stub->Solve(Context().get(), by_id, &response);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  EXPECT_TRUE(maps.Contains(*wire::ParseHexDigest(a)));
+  EXPECT_EQ(server->engine().map_store()->stats().loaded, 1u);
+  EXPECT_EQ(MetricValue(server->MetricsExposition(), "densik_maps_loaded_from_disk_total"), 1.0);
+  // The same answer as with the grid inline.
+  v1::SolveRequest inline_grid = GoodSolveRequest();
+  *inline_grid.mutable_grid() = Grid(80, 50, 0.1, 1);
+  v1::SolveResponse expected;
+  ASSERT_TRUE(stub->Solve(Context().get(), inline_grid, &expected).ok());
+  EXPECT_TRUE(SameAnswer(response, expected));
+  ExpectHealthy(server->port());
+}
+
 }  // namespace
 }  // namespace densik::test

@@ -19,26 +19,6 @@ namespace {
 
 using densik::testing::ServerProcess;
 
-// A fresh cache folder, seeded with the suite's density cache when there is one (so that the
-// first start loads the densities rather than building them); removed at the end.
-class SeededCacheDir {
- public:
-  explicit SeededCacheDir(const std::string& name)
-      : path_(std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-    const std::filesystem::path densities =
-        std::filesystem::path(DENSIK_TEST_CACHE_DIR) / "paper-17.densities";
-    std::error_code ec;
-    std::filesystem::copy_file(densities, path_ / densities.filename(), ec);
-  }
-  ~SeededCacheDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 std::vector<std::string> ServerArgs(const std::filesystem::path& cache_dir) {
   // The paper's pass, so that answers compare with the in-process Solver.
   return {"--cache-dir", cache_dir.string(), "--threads", "2", "--log-level",

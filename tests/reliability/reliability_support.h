@@ -3,6 +3,9 @@
 // with.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <sstream>
 #include <string>
 
@@ -27,6 +30,26 @@ inline server::ServerConfig CachedConfig(bool metrics = false) {
   if (!metrics) config.metrics_listen.clear();
   return config;
 }
+
+/// A fresh cache folder, seeded with the suite's density cache when there is one (so that the
+/// first start loads the densities rather than building them); removed at the end.
+class SeededCacheDir {
+ public:
+  explicit SeededCacheDir(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+    const std::filesystem::path densities =
+        std::filesystem::path(DENSIK_TEST_CACHE_DIR) / "paper-17.densities";
+    std::error_code ec;
+    std::filesystem::copy_file(densities, path_ / densities.filename(), ec);
+  }
+  ~SeededCacheDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 /// Solves counted by the server (densik_solves_total over every outcome).
 inline double SolvesTotal(const std::string& exposition) {
