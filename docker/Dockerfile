@@ -38,9 +38,11 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 # once with the cache folder, asked for health until SERVING (bounded: 300 checks, 1 s apart at
 # most) and sent SIGTERM. It writes the cache just after turning SERVING, before it starts
 # waiting for signals (SIGTERM stays pending until then), so the file is complete once the
-# server has exited; the step fails when it is not there.
+# server has exited; the step fails when it is not there. The map store's folder (maps/) is
+# made here so that the image holds it owned by the server's user: a volume mounted on it
+# (docker/README.md) starts with that owner.
 RUN set -e; \
-    mkdir -p /out/cache; \
+    mkdir -p /out/cache/maps; \
     /out/bin/densik-server --listen 127.0.0.1:50051 --metrics 127.0.0.1:0 --cache-dir /out/cache & \
     server=$!; \
     for i in $(seq 1 300); do \

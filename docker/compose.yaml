@@ -20,9 +20,12 @@ services:
     ports:
       - "127.0.0.1:50051:50051"
       - "127.0.0.1:9464:9464"
+    # Registered obstacle maps survive restarts and re-creations of the container in the named
+    # volume (the image's /var/cache/densik/maps, owned by uid 10001, seeds its ownership).
     # Mutual TLS (docs/SECURITY.md): mount the certificates, add the server flags, and give the
     # health check and the load test the client flags (the key readable by uid 10001).
-    # volumes:
+    volumes:
+      - densik-maps:/var/cache/densik/maps
     #   - ./tls:/etc/densik/tls:ro
     # command: ["--log-level", "info",
     #           "--tls-cert", "/etc/densik/tls/server.pem", "--tls-key", "/etc/densik/tls/server.key",
@@ -62,3 +65,6 @@ services:
       # - --tls-ca=/etc/densik/tls/ca.pem
       # - --tls-cert=/etc/densik/tls/client.pem
       # - --tls-key=/etc/densik/tls/client.key
+
+volumes:
+  densik-maps:

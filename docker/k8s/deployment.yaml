@@ -103,19 +103,36 @@ spec:
             preStop:
               exec:
                 command: ["sleep", "3"]
-          # volumeMounts:
-          #   - name: tls
-          #     mountPath: /etc/densik/tls
-          #     readOnly: true
+          # Registered obstacle maps (PutObstacleMap) are written to <cache-dir>/maps, so that a
+          # restarted server answers by map_id without a re-upload (docs/API.md, Obstacle maps).
+          # The root filesystem is read-only: without a volume here maps stay in memory only.
+          volumeMounts:
+            - name: maps
+              mountPath: /var/cache/densik/maps
+            # - name: tls
+            #   mountPath: /etc/densik/tls
+            #   readOnly: true
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
-      # The Secret with the certificates (kubectl create secret generic densik-tls ...), readable
-      # by the container's user through the pod's fsGroup (add `fsGroup: 10001` above):
-      # volumes:
-      #   - name: tls
-      #     secret:
-      #       secretName: densik-tls
-      #       defaultMode: 0440
+      volumes:
+        # An emptyDir keeps the maps across restarts of the container (kill -9, OOM, liveness),
+        # not across a replacement of the pod (a rolling update): for that, a volume that
+        # outlives the pod, either one per replica (a StatefulSet's volumeClaimTemplates) or one
+        # shared by all (a ReadWriteMany claim; files are content-addressed and written
+        # atomically, so replicas may share them), writable by uid 10001 (`fsGroup: 10001`):
+        #   persistentVolumeClaim:
+        #     claimName: densik-maps
+        # Bounded by --map-disk-bytes (default 1 GiB).
+        - name: maps
+          emptyDir:
+            sizeLimit: 1Gi
+        # The Secret with the certificates (kubectl create secret generic densik-tls ...),
+        # readable by the container's user through the pod's fsGroup (add `fsGroup: 10001`
+        # above):
+        # - name: tls
+        #   secret:
+        #     secretName: densik-tls
+        #     defaultMode: 0440
