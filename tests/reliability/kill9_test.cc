@@ -187,13 +187,16 @@ TEST(Kill9Test, RestartOnTheSamePortLosesNoIdempotentRequest) {
 }
 
 // The cache folder after a kill: the final file, if any, is complete; anything else is a
-// temporary file. @return whether a temporary file was left (the kill hit the write).
+// temporary file (or the map store's folder, maps/, empty here: no map was registered).
+// @return whether a temporary file was left (the kill hit the write).
 bool ExpectNoHalfWrittenCache(const std::filesystem::path& dir, const std::string& when) {
   const Manipulator arm = MakePaperManipulator(17);
   bool temporary = false;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (name == "paper-17.densities") {
+    if (name == "maps" && entry.is_directory()) {
+      EXPECT_TRUE(std::filesystem::is_empty(entry.path())) << when;
+    } else if (name == "paper-17.densities") {
       const server::CacheLoadResult loaded = server::LoadDensityCache(dir, arm, {});
       EXPECT_EQ(loaded.status, server::CacheStatus::kLoaded)
           << when << ": " << server::CacheStatusName(loaded.status) << " " << loaded.detail;
