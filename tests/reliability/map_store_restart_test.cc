@@ -8,6 +8,8 @@
 
 #include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "../common/file_bytes.h"
 #include "densik/wire/digest.h"
@@ -70,11 +72,26 @@ TEST_F(MapStoreRestartTest, AMapRegisteredBeforeAKill9IsAnsweredByIdAfterTheRest
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
   server.Start(ServerArgs(cache.path()), server.port());
 
-  v1::SolveResponse response;
-  const grpc::Status s = SolveAfterRestart(server.port(), map_id, &response);
-  ASSERT_TRUE(s.ok()) << s.error_message() << "\n" << server.Log();
+  // The first solves after the restart, several at once (as a load's): each answered, the file
+  // read once.
+  constexpr int kConcurrent = 8;
+  std::vector<v1::SolveResponse> responses(kConcurrent);
+  std::vector<grpc::Status> statuses(kConcurrent);
+  {
+    std::vector<std::thread> callers;
+    for (int k = 0; k < kConcurrent; ++k) {
+      callers.emplace_back(
+          [&, k] { statuses[k] = SolveAfterRestart(server.port(), map_id, &responses[k]); });
+    }
+    for (std::thread& t : callers) t.join();
+  }
   const ObstacleField field(reference_.arm, grid_);
-  ExpectSameAsCore(response, reference_.solver.Solve(target_, &field, {}));
+  const Solution expected = reference_.solver.Solve(target_, &field, {});
+  for (int k = 0; k < kConcurrent; ++k) {
+    SCOPED_TRACE(k);
+    ASSERT_TRUE(statuses[k].ok()) << statuses[k].error_message() << "\n" << server.Log();
+    ExpectSameAsCore(responses[k], expected);
+  }
   const std::string metrics = server.Metrics();
   EXPECT_EQ(MetricValue(metrics, "densik_maps_loaded_from_disk_total"), 1.0) << metrics;
   EXPECT_EQ(MetricValue(metrics, "densik_maps_cached"), 1.0);
@@ -82,6 +99,7 @@ TEST_F(MapStoreRestartTest, AMapRegisteredBeforeAKill9IsAnsweredByIdAfterTheRest
   EXPECT_NE(server.Log().find("map " + map_id + " loaded from"), std::string::npos);
 
   // Later solves are answered from memory: the file is read once.
+  v1::SolveResponse response;
   ASSERT_TRUE(SolveAfterRestart(server.port(), map_id, &response).ok());
   EXPECT_EQ(MetricValue(server.Metrics(), "densik_maps_loaded_from_disk_total"), 1.0);
   server.Stop(SIGTERM);
