@@ -53,7 +53,7 @@ class MapStoreRestartTest : public ::testing::Test {
     return stub->Solve(Context().get(), SolveById(map_id, target_), response);
   }
 
-  const Reference reference_;
+  const Reference reference_{};
   const OccupancyGrid grid_ = BenchMap(1);
   const Pose2 target_ = BenchTargets()[7];
 };
