@@ -3,12 +3,16 @@
 // with.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <sstream>
 #include <string>
 
 #include "../common/sanitizers.h"
 #include "../common/server_process.h"
 #include "../integration/test_support.h"
+#include "density_cache.h"
 #include "engine.h"
 
 namespace densik::test {
@@ -18,13 +22,35 @@ using densik::testing::MetricValue;
 using densik::testing::RequestCount;
 
 /// TestConfig with the suite's density cache, so that only the first server builds, and
-/// (unless `metrics`) no metrics endpoint.
+/// (unless `metrics`) no metrics endpoint. Maps stay in memory: a map store shared by the
+/// suite's servers would answer for maps that other tests registered.
 inline server::ServerConfig CachedConfig(bool metrics = false) {
   server::ServerConfig config = TestConfig();
   config.cache_dir = DENSIK_TEST_CACHE_DIR;
+  config.map_disk_bytes = 0;
   if (!metrics) config.metrics_listen.clear();
   return config;
 }
+
+/// A fresh cache folder, seeded with the suite's density cache when there is one (so that the
+/// first start loads the densities rather than building them); removed at the end.
+class SeededCacheDir {
+ public:
+  explicit SeededCacheDir(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+    const std::filesystem::path densities =
+        server::DensityCachePath(DENSIK_TEST_CACHE_DIR, MakePaperManipulator(17));
+    std::error_code ec;
+    std::filesystem::copy_file(densities, path_ / densities.filename(), ec);
+  }
+  ~SeededCacheDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 /// Solves counted by the server (densik_solves_total over every outcome).
 inline double SolvesTotal(const std::string& exposition) {
