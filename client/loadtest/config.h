@@ -24,6 +24,7 @@ struct Config {
   std::string json_file;
   std::string svg_file;
   bool compare_ping = false;
+  bool compare_recovery = false;
   int batch_size = 1000;
   std::string avoidance = "ABC";
   std::string preset = "fast";

@@ -44,8 +44,8 @@ void RunOpenLoop(const Issuer& issue, Limits limits, double rate, int max_in_fli
       cv.wait(lock, [&] { return in_flight < max_in_flight; });
       ++in_flight;
     }
-    issue(i, [&, due](grpc::StatusCode code, double server_us) {
-      recorder.Record(code, MicrosSince(due), server_us);
+    issue(i, [&, due](grpc::StatusCode code, double server_us, const CallRecovery& recovery) {
+      recorder.Record(code, MicrosSince(due), server_us, recovery);
       std::lock_guard lock(mutex);
       --in_flight;
       cv.notify_all();

@@ -19,8 +19,10 @@ namespace densik::loadtest {
 
 using Clock = std::chrono::steady_clock;
 
-// Starts call `index`; calls `done` once with its status, from any thread.
-using Completion = std::function<void(grpc::StatusCode, double server_us)>;
+// Starts call `index`; calls `done` once with its status and what it did to recover, from any
+// thread.
+using Completion =
+    std::function<void(grpc::StatusCode, double server_us, const CallRecovery& recovery)>;
 using Issuer = std::function<void(int64_t index, Completion done)>;
 
 inline double MicrosSince(Clock::time_point t) {
@@ -103,10 +105,11 @@ class ClosedLoop {
       return;
     }
     const Clock::time_point start = Clock::now();
-    issue_(index, [this, start](grpc::StatusCode code, double server_us) {
-      recorder_.Record(code, MicrosSince(start), server_us);
-      Step();
-    });
+    issue_(index,
+           [this, start](grpc::StatusCode code, double server_us, const CallRecovery& recovery) {
+             recorder_.Record(code, MicrosSince(start), server_us, recovery);
+             Step();
+           });
   }
 
   Issuer issue_;

@@ -5,6 +5,11 @@
 // was due, not from when it was sent, so that a stalled server cannot hide behind a stalled
 // client (coordinated omission); --concurrency then caps the calls in flight. Warm-up calls
 // are made first and not counted. Every run is bounded in count and in time.
+//
+// The measured calls are prebuilt requests sent through the client library's recovering path,
+// as users' calls are: a MAP_NOT_FOUND uploads the map, UNAVAILABLE (a server restarting) is
+// retried until the call's deadline. A recovered call counts as OK; the report counts the
+// recoveries. --compare-recovery measures the path without recovery beside it.
 #include <absl/synchronization/mutex.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -103,8 +108,12 @@ void AddFlags(CLI::App& app, Config& config) {
   app.add_option("--svg", config.svg_file, "write the latency by percentile (log scale) as SVG");
   app.add_flag("--compare-ping", config.compare_ping,
                "measure Ping the same way in the same run and report the ratios");
+  app.add_flag("--compare-recovery", config.compare_recovery,
+               "solve, batch: measure the prebuilt calls without recovery the same way in the "
+               "same run and report the ratios");
   app.add_option("--rounds", config.rounds,
-                 "with --compare-ping: alternate between the method and Ping in this many slices")
+                 "with --compare-ping or --compare-recovery: alternate between the phases in this "
+                 "many slices")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", config.quiet, "no progress line");
@@ -136,6 +145,9 @@ void SetUpWorkload(const Config& config, const densik::tools::TlsFlags& tls, Wor
   client_options.tls = tls.Load();
   // Clients of one target share a connection unless each keeps its own.
   client_options.own_connections = config.connections > 1;
+  // Calls ride out a server restart within their deadline (see densik::Client).
+  client_options.wait_for_ready = true;
+  client_options.retry.until_deadline = true;
   for (int k = 0; k < config.connections; ++k) {
     w.clients.push_back(std::make_unique<densik::Client>(config.server, client_options));
   }
@@ -190,9 +202,18 @@ std::string LoopDescription(const Config& config) {
   return loop + over;
 }
 
-// The JSON report: the measured phase, the run's parameters, Ping and the ratios.
+// The phases besides the measured one, with their ratios.
+struct Comparisons {
+  const PhaseResult* ping = nullptr;
+  json ping_ratios;
+  const PhaseResult* unrecovered = nullptr;
+  json unrecovered_ratios;
+};
+
+// The JSON report: the measured phase, the run's parameters and the comparisons.
 json RunJson(const Config& config, const Workload& w, bool has_map, const PhaseResult& main_phase,
-             const PhaseResult* ping, const json& ratios) {
+             const Comparisons& other) {
+  const PhaseResult* ping = other.ping;
   json out = densik::loadtest::PhaseJson(main_phase);
   out["server"] = config.server;
   out["concurrency"] = config.concurrency;
@@ -200,7 +221,7 @@ json RunJson(const Config& config, const Workload& w, bool has_map, const PhaseR
   out["rate"] = config.rate;
   out["loop"] = config.rate > 0 ? "open" : "closed";
   out["warmup"] = config.warmup;
-  if (ping) out["rounds"] = config.rounds;
+  if (ping || other.unrecovered) out["rounds"] = config.rounds;
   if (config.method == "batch") out["batch_size"] = config.batch_size;
   if (has_map) {
     out["map_id"] = w.map.id();
@@ -208,7 +229,11 @@ json RunJson(const Config& config, const Workload& w, bool has_map, const PhaseR
   }
   if (ping) {
     out["ping"] = densik::loadtest::PhaseJson(*ping);
-    out["ratio"] = ratios;
+    out["ratio"] = other.ping_ratios;
+  }
+  if (other.unrecovered) {
+    out["unrecovered"] = densik::loadtest::PhaseJson(*other.unrecovered);
+    out["ratio_to_unrecovered"] = other.unrecovered_ratios;
   }
   return out;
 }
@@ -233,32 +258,45 @@ int Run(const Config& config, const densik::tools::TlsFlags& tls) {
   if (const int code = PrepareServer(config, w, grid.has_value()); code != 0) return code;
 
   std::vector<std::string> methods{config.method};
+  const bool unrecovered = config.compare_recovery && w.RecoveringMethod(config.method);
+  if (unrecovered) methods.push_back(config.method + densik::loadtest::kUnrecoveredSuffix);
   if (config.compare_ping && config.method != "ping") methods.push_back("ping");
   const std::vector<PhaseResult> phases = densik::loadtest::Measure(methods, w, config);
   const PhaseResult& main_phase = phases[0];
-  const PhaseResult* ping = phases.size() > 1 ? &phases[1] : nullptr;
+  Comparisons other;
+  if (unrecovered) other.unrecovered = &phases[1];
+  if (methods.back() == "ping" && phases.size() > 1) other.ping = &phases.back();
 
   densik::loadtest::PrintPhase(main_phase, "Summary: " + config.method + " on " + config.server +
                                                " (" + LoopDescription(config) + ")");
-  json ratios;
-  if (ping) {
-    densik::loadtest::PrintPhase(*ping, "Ping, same run, same load (alternating in " +
-                                            std::to_string(config.rounds) + " rounds)");
-    ratios = densik::loadtest::PrintPingRatios(main_phase, *ping);
+  const std::string alternating =
+      ", same run, same load (alternating in " + std::to_string(config.rounds) + " rounds)";
+  if (other.unrecovered) {
+    densik::loadtest::PrintPhase(*other.unrecovered,
+                                 "The same calls without recovery" + alternating);
+    other.unrecovered_ratios =
+        densik::loadtest::PrintRatios(main_phase, *other.unrecovered, other.unrecovered->method);
+  }
+  if (other.ping) {
+    densik::loadtest::PrintPhase(*other.ping, "Ping" + alternating);
+    other.ping_ratios = densik::loadtest::PrintPingRatios(main_phase, *other.ping);
   }
   std::fflush(stdout);
   if (!config.json_file.empty() &&
       !WriteFile(config.json_file,
-                 RunJson(config, w, grid.has_value(), main_phase, ping, ratios).dump(2) + "\n")) {
+                 RunJson(config, w, grid.has_value(), main_phase, other).dump(2) + "\n")) {
     return 1;
   }
-  std::vector<const PhaseResult*> shown{&main_phase};
-  if (ping) shown.push_back(ping);
+  std::vector<const PhaseResult*> shown;
+  for (const PhaseResult& p : phases) shown.push_back(&p);
   if (!config.svg_file.empty() &&
       !WriteFile(config.svg_file, densik::loadtest::LatencyFigureSvg(shown))) {
     return 1;
   }
-  return main_phase.errors == 0 && (!ping || ping->errors == 0) ? 0 : 4;
+  for (const PhaseResult& p : phases) {
+    if (p.errors != 0) return 4;
+  }
+  return 0;
 }
 
 }  // namespace

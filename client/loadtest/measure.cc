@@ -66,9 +66,10 @@ std::vector<PhaseResult> Measure(const std::vector<std::string>& methods, const 
   std::vector<PhaseResult> results;
   for (size_t m = 0; m < methods.size(); ++m) {
     PhaseResult r = recorders[m].Finish(methods[m], elapsed[m], config.bins);
-    r.targets = methods[m] == "batch"  ? (r.count - r.errors) * w.batch_size
-                : methods[m] == "ping" ? 0
-                                       : r.count - r.errors;
+    const std::string method = MethodOf(methods[m]);
+    r.targets = method == "batch"  ? (r.count - r.errors) * w.batch_size
+                : method == "ping" ? 0
+                                   : r.count - r.errors;
     r.targets_per_s = elapsed[m] > 0 ? static_cast<double>(r.targets) / elapsed[m] : 0;
     results.push_back(std::move(r));
   }

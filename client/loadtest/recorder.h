@@ -15,6 +15,15 @@
 
 namespace densik::loadtest {
 
+// What the calls of a phase did to recover (densik::CallRecovery summed): a recovered call
+// that ends OK counts as OK.
+struct Recoveries {
+  int64_t calls = 0;        // calls that needed any recovery
+  int64_t map_uploads = 0;  // PutObstacleMap after MAP_NOT_FOUND
+  int64_t map_inline = 0;   // calls that fell back to the inline grid
+  int64_t retries = 0;      // the client's own retries of UNAVAILABLE
+};
+
 // Everything a phase measured.
 struct PhaseResult {
   std::string method;
@@ -29,6 +38,7 @@ struct PhaseResult {
   std::vector<PercentileValue> curve;  // of the OK calls' latencies
   int64_t targets = 0;                 // solved targets (SolveBatch: count * batch size)
   double targets_per_s = 0;
+  Recoveries recoveries;
 };
 
 // Collects latencies and status codes from any thread.
@@ -36,9 +46,16 @@ class Recorder {
  public:
   /// @param server_us the time the server reports for the call (solver or batch wall time),
   ///        0 when it reports none.
-  void Record(grpc::StatusCode code, double latency_us, double server_us) {
+  void Record(grpc::StatusCode code, double latency_us, double server_us,
+              const CallRecovery& recovery = {}) {
     std::lock_guard lock(mutex_);
     ++codes_[code];
+    if (recovery.any()) {
+      ++recoveries_.calls;
+      recoveries_.map_uploads += recovery.map_uploads;
+      recoveries_.map_inline += recovery.map_inline ? 1 : 0;
+      recoveries_.retries += recovery.retries;
+    }
     if (code == grpc::StatusCode::OK) {
       latencies_.push_back(latency_us);
       server_us_ += server_us;
@@ -63,6 +80,7 @@ class Recorder {
     r.server_mean_us = latencies_.empty() ? 0 : server_us_ / static_cast<double>(latencies_.size());
     r.histogram = loadtest::Histogram(latencies_, bins);
     r.curve = PercentileCurve(latencies_);
+    r.recoveries = recoveries_;
     return r;
   }
 
@@ -71,6 +89,7 @@ class Recorder {
   std::map<grpc::StatusCode, int64_t> codes_;
   std::vector<double> latencies_;
   double server_us_ = 0;
+  Recoveries recoveries_;
   std::atomic<int64_t> completed_{0};
   std::atomic<int64_t> errors_{0};
 };

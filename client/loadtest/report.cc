@@ -35,6 +35,10 @@ json PhaseJson(const PhaseResult& r) {
     out["server_mean_us"] = r.server_mean_us;
     out["targets"] = r.targets;
     out["targets_per_s"] = r.targets_per_s;
+    out["recoveries"] = {{"calls", r.recoveries.calls},
+                         {"map_uploads", r.recoveries.map_uploads},
+                         {"map_inline", r.recoveries.map_inline},
+                         {"retries", r.recoveries.retries}};
   }
   return out;
 }
@@ -54,6 +58,12 @@ void PrintPhase(const PhaseResult& r, const std::string& title) {
   if (r.method != "ping") {
     std::printf("  Server time:  %.1f us per call (%s)\n", r.server_mean_us,
                 r.method == "batch" ? "batch wall time" : "solver");
+    const Recoveries& rec = r.recoveries;
+    std::printf(
+        "  Recovered:    %lld calls (%lld map uploads, %lld sent inline, %lld retries of "
+        "UNAVAILABLE)\n",
+        static_cast<long long>(rec.calls), static_cast<long long>(rec.map_uploads),
+        static_cast<long long>(rec.map_inline), static_cast<long long>(rec.retries));
   }
   std::printf("  Histogram (us, upper edge):\n");
   size_t peak = 1;
@@ -69,17 +79,23 @@ void PrintPhase(const PhaseResult& r, const std::string& title) {
   }
 }
 
-json PrintPingRatios(const PhaseResult& method, const PhaseResult& ping) {
+json PrintRatios(const PhaseResult& method, const PhaseResult& reference,
+                 const std::string& reference_name) {
   auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
-  const json ratios = {{"p50", ratio(method.latency.p50, ping.latency.p50)},
-                       {"p90", ratio(method.latency.p90, ping.latency.p90)},
-                       {"p99", ratio(method.latency.p99, ping.latency.p99)},
-                       {"mean", ratio(method.latency.mean, ping.latency.mean)},
-                       {"rps", ratio(method.rps, ping.rps)}};
-  std::printf("\n%s/Ping: p50 %.3fx, p90 %.3fx, p99 %.3fx latency; %.3f of Ping's throughput\n",
-              method.method.c_str(), ratios["p50"].get<double>(), ratios["p90"].get<double>(),
-              ratios["p99"].get<double>(), ratios["rps"].get<double>());
+  const json ratios = {{"p50", ratio(method.latency.p50, reference.latency.p50)},
+                       {"p90", ratio(method.latency.p90, reference.latency.p90)},
+                       {"p99", ratio(method.latency.p99, reference.latency.p99)},
+                       {"mean", ratio(method.latency.mean, reference.latency.mean)},
+                       {"rps", ratio(method.rps, reference.rps)}};
+  std::printf("\n%s/%s: p50 %.3fx, p90 %.3fx, p99 %.3fx latency; %.3f of %s's throughput\n",
+              method.method.c_str(), reference_name.c_str(), ratios["p50"].get<double>(),
+              ratios["p90"].get<double>(), ratios["p99"].get<double>(), ratios["rps"].get<double>(),
+              reference_name.c_str());
   return ratios;
+}
+
+json PrintPingRatios(const PhaseResult& method, const PhaseResult& ping) {
+  return PrintRatios(method, ping, "Ping");
 }
 
 namespace {

@@ -5,7 +5,15 @@
 
 namespace densik::loadtest {
 
+std::string MethodOf(const std::string& phase) {
+  const std::string suffix = kUnrecoveredSuffix;
+  return phase.size() > suffix.size() && phase.ends_with(suffix)
+             ? phase.substr(0, phase.size() - suffix.size())
+             : phase;
+}
+
 void Workload::BuildRequests(const std::string& method) {
+  shared_map = std::make_shared<const densik::ObstacleMap>(map);
   if (method == "solve") {
     // An inline grid makes every request as large as the map: keep 64 of them, with targets
     // spread over the list.
@@ -32,19 +40,16 @@ void Workload::BuildRequests(const std::string& method) {
   }
 }
 
-Issuer MakeIssuer(const std::string& method, const Workload& w) {
-  if (method == "ping") {
-    return [&w](int64_t i, Completion done) {
-      w.ClientOf(i).PingAsync([done = std::move(done)](grpc::Status s) { done(s.error_code(), 0); },
-                              w.Deadline());
-    };
-  }
+namespace {
+
+// Today's prebuilt path (no map recovery), for --compare-recovery.
+Issuer UnrecoveredIssuer(const std::string& method, const Workload& w) {
   if (method == "solve") {
     return [&w](int64_t i, Completion done) {
       w.ClientOf(i).SolveAsync(
           w.solve_requests[static_cast<size_t>(i) % w.solve_requests.size()],
           [done = std::move(done)](grpc::Status s, const densik::v1::SolveResponse& r) {
-            done(s.error_code(), r.solve_time_us());
+            done(s.error_code(), r.solve_time_us(), {});
           },
           w.Deadline());
     };
@@ -53,7 +58,42 @@ Issuer MakeIssuer(const std::string& method, const Workload& w) {
     w.ClientOf(i).SolveBatchAsync(
         w.batch_requests[static_cast<size_t>(i) % w.batch_requests.size()],
         [done = std::move(done)](grpc::Status s, const densik::v1::SolveBatchResponse& r) {
-          done(s.error_code(), r.wall_time_us());
+          done(s.error_code(), r.wall_time_us(), {});
+        },
+        w.Deadline());
+  };
+}
+
+}  // namespace
+
+Issuer MakeIssuer(const std::string& phase, const Workload& w) {
+  const std::string method = MethodOf(phase);
+  if (method == "ping") {
+    return [&w](int64_t i, Completion done) {
+      w.ClientOf(i).PingAsync(
+          [done = std::move(done)](grpc::Status s) { done(s.error_code(), 0, {}); }, w.Deadline());
+    };
+  }
+  if (method != phase) return UnrecoveredIssuer(method, w);
+  // The library's recovering prebuilt path: a MAP_NOT_FOUND uploads the map, UNAVAILABLE is
+  // retried within the deadline.
+  if (method == "solve") {
+    return [&w](int64_t i, Completion done) {
+      w.ClientOf(i).SolveAsync(
+          w.solve_requests[static_cast<size_t>(i) % w.solve_requests.size()], w.shared_map,
+          [done = std::move(done)](grpc::Status s, const densik::v1::SolveResponse& r,
+                                   const CallRecovery& recovery) {
+            done(s.error_code(), r.solve_time_us(), recovery);
+          },
+          w.Deadline());
+    };
+  }
+  return [&w](int64_t i, Completion done) {
+    w.ClientOf(i).SolveBatchAsync(
+        w.batch_requests[static_cast<size_t>(i) % w.batch_requests.size()], w.shared_map,
+        [done = std::move(done)](grpc::Status s, const densik::v1::SolveBatchResponse& r,
+                                 const CallRecovery& recovery) {
+          done(s.error_code(), r.wall_time_us(), recovery);
         },
         w.Deadline());
   };

@@ -14,6 +14,12 @@
 
 namespace densik::loadtest {
 
+// The suffix of a phase whose calls go through the prebuilt path without recovery (what
+// densik-loadtest measured before its calls recovered), for --compare-recovery.
+inline constexpr const char* kUnrecoveredSuffix = " (no recovery)";
+/// `phase` without kUnrecoveredSuffix: the method it loads.
+std::string MethodOf(const std::string& phase);
+
 // The workload shared by every phase.
 struct Workload {
   // One client per connection; call i goes over clients[i % size].
@@ -22,6 +28,8 @@ struct Workload {
     return *clients[static_cast<size_t>(i) % clients.size()];
   }
   densik::ObstacleMap map;
+  // The same map, shared by every recovering call (uploaded on MAP_NOT_FOUND).
+  std::shared_ptr<const densik::ObstacleMap> shared_map;
   densik::SolveSettings settings;
   std::vector<densik::Pose2> targets;
   int batch_size = 1000;
@@ -42,10 +50,15 @@ struct Workload {
 
   /// The prebuilt requests `method` sends.
   void BuildRequests(const std::string& method);
+  /// Whether `method`'s calls go through the library's recovering prebuilt path (solve, batch).
+  static bool RecoveringMethod(const std::string& method) {
+    return method == "solve" || method == "batch";
+  }
 };
 
-/// Issues one call of `method` ("ping", "solve" or "batch") over the workload.
-Issuer MakeIssuer(const std::string& method, const Workload& w);
+/// Issues one call of `phase` ("ping", "solve" or "batch", the latter two with
+/// kUnrecoveredSuffix for the prebuilt path without recovery) over the workload.
+Issuer MakeIssuer(const std::string& phase, const Workload& w);
 
 /// SolveStream: one session per concurrent caller, each a thread sending a target and waiting
 /// for its answer. Open loop: caller c sends the calls due at start + (k * N + c) / rate.

@@ -1,6 +1,7 @@
 // The asynchronous calls of a Client (gRPC's callback API): each answer parsed onto an arena
 // the call owns, UNAVAILABLE retried by an alarm within the deadline, and for calls that send
-// a map by id the map recovery of MapRecovery.
+// a map by id the map recovery of MapRecovery (also for prebuilt requests that the caller
+// shares with its map).
 #pragma once
 
 #include <google/protobuf/arena.h>
@@ -49,37 +50,42 @@ class ArenaRetryCall : public std::enable_shared_from_this<Derived> {
     // reset above) releases it.
     alarm_ = std::make_unique<grpc::Alarm>();
     alarm_->Set(when, [self = this->shared_from_this()](bool) { self->Start(); });
+    ++retries_;
     return true;
   }
 
   Response& response() { return response_; }
+  int retries() const { return retries_; }
 
  private:
   // First, so destroyed last: the call is counted until all of its state is freed.
   OutstandingCalls::Token counted_;
   UntilDeadline retry_;
   std::unique_ptr<grpc::Alarm> alarm_;
+  int retries_ = 0;
   google::protobuf::Arena arena_{ResponseArenaOptions()};
   Response& response_ = *google::protobuf::Arena::CreateMessage<Response>(&arena_);
 };
 
 // One unary call that sends a map by id, asynchronously, recovering as MapRecovery says.
-// `Issue` starts the RPC on the callback stub.
+// `Issue` starts the RPC on the callback stub. The request and the map are shared, not copied
+// (prebuilt requests are sent many times); the fallback to the inline grid sends a copy.
 template <typename Request, typename Response, typename Issue>
 class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Response> {
   using Base = ArenaRetryCall<MapCall<Request, Response, Issue>, Response>;
 
  public:
-  using Done = std::function<void(grpc::Status, Response&, bool map_uploaded)>;
+  using Done = std::function<void(grpc::Status, Response&, const CallRecovery&)>;
 
   MapCall(OutstandingCalls& outstanding, v1::InverseKinematics::Stub& stub,
-          v1::InverseKinematics::Stub& upload_stub, const ClientOptions& options, ObstacleMap map,
-          Deadline deadline, Request request, Issue issue, Done done)
+          v1::InverseKinematics::Stub& upload_stub, const ClientOptions& options,
+          std::shared_ptr<const ObstacleMap> map, Deadline deadline,
+          std::shared_ptr<const Request> request, Issue issue, Done done)
       : Base(outstanding, options.retry, deadline),
         stub_(stub),
         upload_stub_(upload_stub),
         wait_for_ready_(options.wait_for_ready),
-        recovery_(map),
+        recovery_(*map),
         map_(std::move(map)),
         deadline_(deadline),
         request_(std::move(request)),
@@ -89,7 +95,7 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
   void Start() {
     context_ = MakeContext(deadline_, wait_for_ready_);
     this->response().Clear();
-    issue_(stub_.async(), context_.get(), &request_, &this->response(),
+    issue_(stub_.async(), context_.get(), request_.get(), &this->response(),
            [self = this->shared_from_this()](grpc::Status status) {
              self->OnDone(std::move(status));
            });
@@ -100,7 +106,8 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
     if (this->RetryLater(status)) return;
     const MapRecovery::Step step = recovery_.AfterAttempt(status);
     if (step == MapRecovery::Step::kFinish) {
-      done_(std::move(status), this->response(), recovery_.engaged());
+      recovery_counts_.retries = this->retries();
+      done_(std::move(status), this->response(), recovery_counts_);
       return;
     }
     Continue(step);
@@ -111,8 +118,12 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
       case MapRecovery::Step::kUpload:
         Upload();
         return;
-      case MapRecovery::Step::kSendInline:
-        wire::FillObstacles(map_.WithTransfer(MapTransfer::kInline), &request_);
+      case MapRecovery::Step::kSendInline: {
+        auto with_grid = std::make_shared<Request>(*request_);
+        wire::FillObstacles(map_->WithTransfer(MapTransfer::kInline), with_grid.get());
+        request_ = std::move(with_grid);
+        recovery_counts_.map_inline = true;
+      }
         [[fallthrough]];
       case MapRecovery::Step::kRetry:
       case MapRecovery::Step::kFinish:
@@ -123,7 +134,8 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
 
   void Upload() {
     put_context_ = MakeContext(deadline_, wait_for_ready_);
-    *put_request_.mutable_grid() = map_.grid();
+    *put_request_.mutable_grid() = map_->grid();
+    ++recovery_counts_.map_uploads;
     upload_stub_.async()->PutObstacleMap(put_context_.get(), &put_request_, &put_response_,
                                          [self = this->shared_from_this()](grpc::Status status) {
                                            self->Continue(self->recovery_.AfterUpload(status));
@@ -134,9 +146,10 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
   v1::InverseKinematics::Stub& upload_stub_;
   bool wait_for_ready_;
   MapRecovery recovery_;
-  ObstacleMap map_;
+  CallRecovery recovery_counts_;
+  std::shared_ptr<const ObstacleMap> map_;
   Deadline deadline_;
-  Request request_;
+  std::shared_ptr<const Request> request_;
   Issue issue_;
   Done done_;
   std::unique_ptr<grpc::ClientContext> context_;
@@ -148,11 +161,12 @@ class MapCall : public ArenaRetryCall<MapCall<Request, Response, Issue>, Respons
 template <typename Request, typename Response, typename Issue>
 void StartMapCall(OutstandingCalls& outstanding, v1::InverseKinematics::Stub& stub,
                   v1::InverseKinematics::Stub& upload_stub, const ClientOptions& options,
-                  const ObstacleMap& map, Deadline deadline, Request request, Issue issue,
+                  std::shared_ptr<const ObstacleMap> map, Deadline deadline,
+                  std::shared_ptr<const Request> request, Issue issue,
                   typename MapCall<Request, Response, Issue>::Done done) {
-  std::make_shared<MapCall<Request, Response, Issue>>(outstanding, stub, upload_stub, options, map,
-                                                      deadline, std::move(request), issue,
-                                                      std::move(done))
+  std::make_shared<MapCall<Request, Response, Issue>>(outstanding, stub, upload_stub, options,
+                                                      std::move(map), deadline, std::move(request),
+                                                      issue, std::move(done))
       ->Start();
 }
 

@@ -11,19 +11,41 @@ namespace densik {
 using detail::StartMapCall;
 using detail::StartRetryingCall;
 
+namespace {
+
+std::shared_ptr<const ObstacleMap> SharedMap(std::shared_ptr<const ObstacleMap> map) {
+  static const auto free_space = std::make_shared<const ObstacleMap>();
+  return map ? std::move(map) : free_space;
+}
+
+void IssueSolve(v1::InverseKinematics::Stub::async_interface* async, grpc::ClientContext* context,
+                const v1::SolveRequest* request, v1::SolveResponse* response,
+                std::function<void(grpc::Status)> on_done) {
+  async->Solve(context, request, response, std::move(on_done));
+}
+
+void IssueSolveBatch(v1::InverseKinematics::Stub::async_interface* async,
+                     grpc::ClientContext* context, const v1::SolveBatchRequest* request,
+                     v1::SolveBatchResponse* response, std::function<void(grpc::Status)> on_done) {
+  async->SolveBatch(context, request, response, std::move(on_done));
+}
+
+using IssueSolveFn = decltype(&IssueSolve);
+using IssueSolveBatchFn = decltype(&IssueSolveBatch);
+
+}  // namespace
+
 void Client::SolveAsync(const Pose2& target, const ObstacleMap& map, const SolveSettings& settings,
                         std::function<void(SolveResult)> done, std::optional<Deadline> deadline) {
-  auto issue = [](v1::InverseKinematics::Stub::async_interface* async, grpc::ClientContext* context,
-                  const v1::SolveRequest* request, v1::SolveResponse* response,
-                  std::function<void(grpc::Status)> on_done) {
-    async->Solve(context, request, response, std::move(on_done));
-  };
-  StartMapCall<v1::SolveRequest, v1::SolveResponse>(
-      *outstanding_, *stub_, *upload_stub_, options_, map, Resolve(deadline),
-      MakeSolveRequest(target, map, settings), issue,
-      [done = std::move(done)](grpc::Status status, v1::SolveResponse& response, bool uploaded) {
+  StartMapCall<v1::SolveRequest, v1::SolveResponse, IssueSolveFn>(
+      *outstanding_, *stub_, *upload_stub_, options_, std::make_shared<const ObstacleMap>(map),
+      Resolve(deadline),
+      std::make_shared<const v1::SolveRequest>(MakeSolveRequest(target, map, settings)),
+      &IssueSolve,
+      [done = std::move(done)](grpc::Status status, v1::SolveResponse& response,
+                               const CallRecovery& recovery) {
         SolveResult result = ToSolveResult(std::move(status), response);
-        result.map_uploaded = uploaded;
+        result.map_uploaded = recovery.map_uploads > 0 || recovery.map_inline;
         done(std::move(result));
       });
 }
@@ -42,18 +64,15 @@ std::future<SolveResult> Client::SolveFuture(const Pose2& target, const Obstacle
 void Client::SolveBatchAsync(std::span<const Pose2> targets, const ObstacleMap& map,
                              const SolveSettings& settings, std::function<void(BatchResult)> done,
                              std::optional<Deadline> deadline) {
-  auto issue = [](v1::InverseKinematics::Stub::async_interface* async, grpc::ClientContext* context,
-                  const v1::SolveBatchRequest* request, v1::SolveBatchResponse* response,
-                  std::function<void(grpc::Status)> on_done) {
-    async->SolveBatch(context, request, response, std::move(on_done));
-  };
-  StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      *outstanding_, *stub_, *upload_stub_, options_, map, Resolve(deadline),
-      MakeSolveBatchRequest(targets, map, settings), issue,
+  StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse, IssueSolveBatchFn>(
+      *outstanding_, *stub_, *upload_stub_, options_, std::make_shared<const ObstacleMap>(map),
+      Resolve(deadline),
+      std::make_shared<const v1::SolveBatchRequest>(MakeSolveBatchRequest(targets, map, settings)),
+      &IssueSolveBatch,
       [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
-                               bool uploaded) {
+                               const CallRecovery& recovery) {
         BatchResult result = ToBatchResult(std::move(status), response);
-        result.map_uploaded = uploaded;
+        result.map_uploaded = recovery.map_uploads > 0 || recovery.map_inline;
         done(std::move(result));
       });
 }
@@ -92,6 +111,31 @@ void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> reques
         stub_->async()->SolveBatch(context, r, out, std::move(on_done));
       },
       std::move(done));
+}
+
+void Client::SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
+                        std::shared_ptr<const ObstacleMap> map,
+                        RecoveredDone<v1::SolveResponse> done, std::optional<Deadline> deadline) {
+  StartMapCall<v1::SolveRequest, v1::SolveResponse, IssueSolveFn>(
+      *outstanding_, *stub_, *upload_stub_, options_, SharedMap(std::move(map)), Resolve(deadline),
+      std::move(request), &IssueSolve,
+      [done = std::move(done)](grpc::Status status, v1::SolveResponse& response,
+                               const CallRecovery& recovery) {
+        done(std::move(status), response, recovery);
+      });
+}
+
+void Client::SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
+                             std::shared_ptr<const ObstacleMap> map,
+                             RecoveredDone<v1::SolveBatchResponse> done,
+                             std::optional<Deadline> deadline) {
+  StartMapCall<v1::SolveBatchRequest, v1::SolveBatchResponse, IssueSolveBatchFn>(
+      *outstanding_, *stub_, *upload_stub_, options_, SharedMap(std::move(map)), Resolve(deadline),
+      std::move(request), &IssueSolveBatch,
+      [done = std::move(done)](grpc::Status status, v1::SolveBatchResponse& response,
+                               const CallRecovery& recovery) {
+        done(std::move(status), response, recovery);
+      });
 }
 
 void Client::PingAsync(std::function<void(grpc::Status)> done, std::optional<Deadline> deadline) {

@@ -120,13 +120,26 @@ class Client {
                                             const SolveSettings& settings = {},
                                             std::optional<Deadline> deadline = std::nullopt);
   /// Proto in, proto out: no conversion and no map recovery, for callers that keep their own
-  /// messages (the load tester sends prebuilt requests so that it takes little CPU from a
-  /// server on the same machine). The request is shared, not copied.
+  /// messages and handle a missing map themselves. The request is shared, not copied.
   void SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
                   std::function<void(grpc::Status, const v1::SolveResponse&)> done,
                   std::optional<Deadline> deadline = std::nullopt);
   void SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
                        std::function<void(grpc::Status, const v1::SolveBatchResponse&)> done,
+                       std::optional<Deadline> deadline = std::nullopt);
+  /// Prebuilt requests that recover as SolveAsync(target, map, ...) does: the request as it
+  /// is, and `map`, the obstacles it was built from, to upload on MAP_NOT_FOUND (then sent
+  /// inline); UNAVAILABLE is retried as RetryPolicy says. For callers that send the same
+  /// messages many times (densik-loadtest): request and map are shared, not copied. `done`
+  /// also gets what the call did to recover. `map` null or free space: no map recovery.
+  template <typename Response>
+  using RecoveredDone = std::function<void(grpc::Status, const Response&, const CallRecovery&)>;
+  void SolveAsync(std::shared_ptr<const v1::SolveRequest> request,
+                  std::shared_ptr<const ObstacleMap> map, RecoveredDone<v1::SolveResponse> done,
+                  std::optional<Deadline> deadline = std::nullopt);
+  void SolveBatchAsync(std::shared_ptr<const v1::SolveBatchRequest> request,
+                       std::shared_ptr<const ObstacleMap> map,
+                       RecoveredDone<v1::SolveBatchResponse> done,
                        std::optional<Deadline> deadline = std::nullopt);
   void PingAsync(std::function<void(grpc::Status)> done,
                  std::optional<Deadline> deadline = std::nullopt);

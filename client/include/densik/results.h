@@ -30,6 +30,17 @@ using wire::MapTransfer;
 using wire::ObstacleMap;
 using wire::SolveSettings;
 
+/// What one call did to recover before its answer: map uploads after MAP_NOT_FOUND, a fallback
+/// to the inline grid, and the client's own retries of UNAVAILABLE (RetryPolicy::until_deadline;
+/// gRPC's own attempts are not seen here).
+struct CallRecovery {
+  int map_uploads = 0;
+  bool map_inline = false;
+  int retries = 0;
+  /// Whether the call needed any recovery.
+  bool any() const { return map_uploads > 0 || map_inline || retries > 0; }
+};
+
 /// The answer to one query: the call's status and, when it is OK, the solution.
 struct SolveResult {
   grpc::Status status;
