@@ -5,7 +5,11 @@
 //     /metrics endpoint), and the answers equal those of one server alone;
 //   - SIGKILL of one replica in the middle of a load run fails no call (gRPC's retries on
 //     UNAVAILABLE and the other replicas absorb it), then SIGTERM of another drains it (exit 0)
-//     and fails no call either.
+//     and fails no call either;
+//   - rolling restarts (issue 24): each replica replaced in turn (SIGTERM drain, or SIGKILL;
+//     then a start on the same port with the same --cache-dir, until SERVING) while prebuilt
+//     requests run through the client library's recovering path: zero failed calls, and the
+//     recoveries (map uploads, retries) reported.
 //
 // The servers are real processes (the binary the image ships), sharing one density cache so
 // that only the first one builds the densities. Every load loop is bounded in calls and time.
@@ -16,6 +20,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -58,15 +63,19 @@ class Replica {
   Replica(int index, const std::filesystem::path& log_dir)
       : process_(ServerBinary(), log_dir / ("replica-" + std::to_string(index) + ".log")) {}
 
-  // Starts the server on fresh free ports and waits until it is SERVING (bounded).
-  void Start() {
+  // Starts the server on fresh free ports (or on `port`, where it ran before) and waits until
+  // it is SERVING (bounded).
+  void Start(int port = 0) {
     process_.Start(
         // The paper's pass: replicas must answer alike from their first call on, and a
         // search preset's answers differ while a replica's reachability table is not yet
         // attached (docs/API.md, Start-up).
         {"--cache-dir", DENSIK_REPLICA_CACHE_DIR, "--threads", "1", "--drain-seconds", "5",
-         "--default-preset", "fast"});
+         "--default-preset", "fast"},
+        port);
   }
+  // A replacement: the same port and --cache-dir, until SERVING.
+  void Restart() { Start(process_.port()); }
   // Sends `signal` and reaps the process (bounded). @return its wait status.
   int Stop(int signal) { return process_.Stop(signal); }
   std::string address() const { return process_.address(); }
@@ -97,6 +106,7 @@ class ReplicaTest : public ::testing::Test {
   }
 
   void KillMidLoad(bool then_sigterm);
+  void RollingRestart(int signal);
 
   static void WaitForCacheFile(std::chrono::seconds bound) {
     const auto give_up = Clock::now() + bound;
@@ -294,6 +304,167 @@ void ReplicaTest::KillMidLoad(bool then_sigterm) {
   EXPECT_GT(survivor_after, survivor_before + (then_sigterm ? 500 : 250))
       << "the surviving replica took over no load";
 }
+
+// A closed-loop load of prebuilt Solve requests through the client library's recovering path
+// (Client::SolveAsync with the map), `in_flight` calls at a time; bounded by `max_calls` and
+// the stop flag (and each call by its deadline). Sums what the calls did to recover.
+class RecoveringLoad {
+ public:
+  RecoveringLoad(densik::Client& client, const std::vector<densik::Pose2>& targets,
+                 const densik::ObstacleMap& map, int in_flight, int64_t max_calls)
+      : client_(client),
+        map_(std::make_shared<const densik::ObstacleMap>(map)),
+        max_calls_(max_calls),
+        start_(Clock::now()) {
+    for (const densik::Pose2& t : targets) {
+      requests_.push_back(
+          std::make_shared<const densik::v1::SolveRequest>(densik::MakeSolveRequest(t, map, {})));
+    }
+    for (int c = 0; c < in_flight; ++c) Next();
+  }
+  ~RecoveringLoad() { Stop(); }
+  // Stops issuing and waits (bounded by the calls' deadlines) for the calls in flight.
+  void Stop() {
+    stop_.store(true);
+    std::unique_lock lock(mutex_);
+    idle_.wait_for(lock, 30s, [this] { return in_flight_ == 0; });
+  }
+  int64_t ok() const { return ok_.load(); }
+  int64_t failed() {
+    std::lock_guard lock(mutex_);
+    int64_t n = 0;
+    for (const auto& [what, count] : failures_) n += count;
+    return n;
+  }
+  std::map<std::string, int64_t> failures() {
+    std::lock_guard lock(mutex_);
+    return failures_;
+  }
+  int64_t uploads() const { return uploads_.load(); }
+  int64_t inline_sent() const { return inline_.load(); }
+  int64_t retries() const { return retries_.load(); }
+
+ private:
+  void Next() {
+    const int64_t i = started_.fetch_add(1);
+    if (stop_.load() || i >= max_calls_) return;
+    {
+      std::lock_guard lock(mutex_);
+      ++in_flight_;
+    }
+    client_.SolveAsync(requests_[static_cast<size_t>(i) % requests_.size()], map_,
+                       [this](grpc::Status status, const densik::v1::SolveResponse&,
+                              const densik::CallRecovery& recovery) { Done(status, recovery); });
+  }
+  // On a gRPC thread: records the call, then issues the next one.
+  void Done(const grpc::Status& status, const densik::CallRecovery& recovery) {
+    uploads_.fetch_add(recovery.map_uploads);
+    inline_.fetch_add(recovery.map_inline ? 1 : 0);
+    retries_.fetch_add(recovery.retries);
+    if (status.ok()) {
+      ok_.fetch_add(1);
+    } else {
+      std::lock_guard lock(mutex_);
+      const double at = std::chrono::duration<double>(Clock::now() - start_).count();
+      ++failures_[densik::StatusCodeName(status.error_code()) + std::string(": ") +
+                  status.error_message() + " (" + std::to_string(at) + " s)"];
+    }
+    Next();
+    std::lock_guard lock(mutex_);
+    if (--in_flight_ == 0) idle_.notify_all();
+  }
+
+  densik::Client& client_;
+  std::shared_ptr<const densik::ObstacleMap> map_;
+  std::vector<std::shared_ptr<const densik::v1::SolveRequest>> requests_;
+  int64_t max_calls_;
+  Clock::time_point start_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int64_t> started_{0};
+  std::atomic<int64_t> ok_{0};
+  std::atomic<int64_t> uploads_{0};
+  std::atomic<int64_t> inline_{0};
+  std::atomic<int64_t> retries_{0};
+  std::mutex mutex_;
+  std::condition_variable idle_;
+  int in_flight_ = 0;
+  std::map<std::string, int64_t> failures_;
+};
+
+// Whether the replicas keep registered maps in their --cache-dir (issue 24, part 1): a file
+// there whose name holds the map's id. Until they do, a replacement replica starts without the
+// map and the load re-uploads it.
+bool MapPersisted(const densik::ObstacleMap& map) {
+  std::error_code error;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(DENSIK_REPLICA_CACHE_DIR, error)) {
+    if (entry.path().filename().string().find(map.id()) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Each replica replaced in turn while the load runs: `signal` (SIGTERM: drain, exit 0;
+// SIGKILL), then a start on the same port with the same --cache-dir, until SERVING, then the
+// load must reach it again before the next one goes. Every call must succeed: SIGTERM's
+// refusals and SIGKILL's broken calls are retried on the others, or on the replacement within
+// the call's deadline.
+void ReplicaTest::RollingRestart(int signal) {
+  densik::ClientOptions options;
+  options.timeout = 10s;  // each call's deadline: far longer than a replacement
+  options.wait_for_ready = true;
+  options.retry.until_deadline = true;
+  densik::Client client(RoundRobinTarget(), options);
+  // Every replica holds the map before the load, as in steady state.
+  for (int i = 0; i < 3 * kReplicas; ++i) ASSERT_TRUE(client.Solve(targets_[0], map_).ok());
+  const bool persisted_before = MapPersisted(map_);
+
+  RecoveringLoad load(client, targets_, map_, /*in_flight=*/4, /*max_calls=*/2'000'000);
+  const auto wait_for_progress = [&](int64_t at_least, std::chrono::milliseconds bound) {
+    const auto give_up = Clock::now() + bound;
+    while (load.ok() < at_least && Clock::now() < give_up) std::this_thread::sleep_for(5ms);
+    return load.ok() >= at_least;
+  };
+  ASSERT_TRUE(wait_for_progress(200, 5s)) << "the load did not start";
+  for (int r = 0; r < kReplicas; ++r) {
+    std::this_thread::sleep_for(300ms);
+    const int stopped = replicas_[r]->Stop(signal);
+    if (signal == SIGTERM) {
+      EXPECT_TRUE(WIFEXITED(stopped) && WEXITSTATUS(stopped) == 0)
+          << "replica " << r << ": wait status " << stopped;
+    } else {
+      EXPECT_TRUE(WIFSIGNALED(stopped) && WTERMSIG(stopped) == SIGKILL);
+    }
+    replicas_[r]->Restart();
+    // The replacement takes calls again before the next replica goes.
+    const auto give_up = Clock::now() + 10s;
+    while (replicas_[r]->Solves() == 0 && Clock::now() < give_up) {
+      std::this_thread::sleep_for(10ms);
+    }
+    EXPECT_GT(replicas_[r]->Solves(), 0u) << "replacement of replica " << r << " took no call";
+  }
+  EXPECT_TRUE(wait_for_progress(load.ok() + 500, 5s)) << "the load stalled after the restarts";
+  load.Stop();
+
+  std::printf(
+      "rolling restart (%s): %lld calls OK, %lld failed; recoveries: %lld map uploads, "
+      "%lld sent inline, %lld retries of UNAVAILABLE; map persisted in --cache-dir: %s\n",
+      signal == SIGTERM ? "SIGTERM" : "SIGKILL", static_cast<long long>(load.ok()),
+      static_cast<long long>(load.failed()), static_cast<long long>(load.uploads()),
+      static_cast<long long>(load.inline_sent()), static_cast<long long>(load.retries()),
+      persisted_before ? "yes" : "no");
+  RecordProperty("map_uploads", std::to_string(load.uploads()));
+  RecordProperty("retries", std::to_string(load.retries()));
+  EXPECT_EQ(load.failed(), 0) << "failures:" << Describe(load.failures());
+  EXPECT_GT(load.ok(), 1000);
+  // With the maps kept in --cache-dir, the replacements load them from disk: nothing to upload.
+  if (persisted_before) {
+    EXPECT_EQ(load.uploads(), 0) << "maps were re-uploaded after restarts";
+  }
+}
+
+TEST_F(ReplicaTest, RollingRestartWithSigtermFailsNoCall) { RollingRestart(SIGTERM); }
+
+TEST_F(ReplicaTest, RollingRestartWithSigkillFailsNoCall) { RollingRestart(SIGKILL); }
 
 TEST_F(ReplicaTest, SigkillMidLoadFailsNoCall) { KillMidLoad(/*then_sigterm=*/false); }
 
