@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The container check: builds docker/Dockerfile with podman, runs the image on a local port,
 # waits for health SERVING, loads it with densik-loadtest for a few seconds, requires zero
-# errors, removes the container.
+# errors, removes the container. Then rolling restarts (issue 24): three replicas, each with a
+# volume on its --cache-dir, behind one round_robin densik-loadtest; each replaced in turn
+# (podman stop: SIGTERM, drain; then podman kill: SIGKILL) by a container on the same port and
+# volume, until healthy; the load must report zero errors.
 #
 # This machine has no Docker engine; podman needs three adjustments (docker/README.md): a
 # base image made locally with debootstrap and tagged docker.io/library/debian:bookworm (built
@@ -11,7 +14,9 @@
 # Usage: docker/test.sh                 (as root; installs podman & co. when missing)
 #   IMAGE=localhost/densik:test  PORT=<free>  LOAD_SECONDS=5  BUILD_JOBS=<cores>
 #   LOADTEST=<a host densik-loadtest> (default: the image's own, in a host-network container)
-#   BASE_ONLY=1: only make sure the base image exists.
+#   BASE_ONLY=1: only make sure the base image exists.  SKIP_BUILD=1: use $IMAGE as it is.
+#   ROLL_SECONDS=30: the rolling load's bound (the replacements must end within it).
+#   REQUIRE_NO_REUPLOAD=1: the rolling load must upload no map (replicas that keep their maps).
 #   PRUNE=1: afterwards, remove the dangling images of earlier builds (each build leaves its
 #   ~820 MB builder stage behind as the next build's cache; pruning costs the next build its
 #   apt layers, about a minute).
@@ -71,6 +76,7 @@ fi
 if [ "${BASE_ONLY:-0}" = "1" ]; then exit 0; fi
 
 # ---- image -----------------------------------------------------------------------------------
+if [ "${SKIP_BUILD:-0}" != "1" ]; then
 log "building $IMAGE from docker/Dockerfile"
 build_start=$(date +%s.%N)
 $PODMAN build --pull=never --format docker --build-arg BUILD_JOBS="${BUILD_JOBS:-}" -f docker/Dockerfile -t "$IMAGE" . > /tmp/densik-image-build.log 2>&1 ||
@@ -86,6 +92,7 @@ if [ -n "$found" ]; then
   echo "$found" >&2
   echo "docker/test.sh: FAIL: the runtime image holds build tools or -dev packages" >&2
   exit 1
+fi
 fi
 
 # ---- run, health, load -----------------------------------------------------------------------
@@ -144,6 +151,79 @@ PY
 log "stopping the container (SIGTERM, drain)"
 $PODMAN stop -t 15 "$NAME" > /dev/null 2> >(quiet_systemd)
 $PODMAN logs "$NAME" 2>&1 | grep -E "draining|stopped after" || true
+cleanup
+
+# ---- rolling restarts: three replicas, each replaced in turn under load -----------------------
+read -r -a RPORTS <<< "$(python3 -c 'import socket
+s=[socket.socket() for _ in range(3)]; [x.bind(("127.0.0.1",0)) for x in s]
+print(" ".join(str(x.getsockname()[1]) for x in s))')"
+OUT=$(mktemp -d /tmp/densik-container-test.XXXXXX)
+chmod 0777 "$OUT"
+LOAD_PID=""
+cleanup() {
+  [ -n "$LOAD_PID" ] && kill "$LOAD_PID" 2> /dev/null || true
+  for i in 0 1 2; do
+    $PODMAN rm -f -t 5 "$NAME-r$i" > /dev/null 2>&1 || true
+    $PODMAN volume rm -f "$NAME-cache-$i" > /dev/null 2>&1 || true
+  done
+  rm -rf "$OUT"
+}
+# Replica i on its port, its named volume on the cache folder (filled from the image's density
+# cache at first use, kept across replacements); waits for health (bounded: 20 s).
+start_replica() {
+  $PODMAN run -d --name "$NAME-r$1" -p "127.0.0.1:${RPORTS[$1]}:50051" \
+    -v "$NAME-cache-$1:/var/cache/densik" "$IMAGE" > /dev/null 2> >(quiet_systemd)
+  for _ in $(seq 1 400); do
+    $PODMAN healthcheck run "$NAME-r$1" > /dev/null 2>&1 && return 0
+    sleep 0.05
+  done
+  echo "docker/test.sh: FAIL: replica $1 not healthy within 20 s" >&2
+  $PODMAN logs "$NAME-r$1" 2>&1 | tail -20
+  return 1
+}
+for i in 0 1 2; do start_replica "$i"; done
+ROLL_TARGET="ipv4:127.0.0.1:${RPORTS[0]},127.0.0.1:${RPORTS[1]},127.0.0.1:${RPORTS[2]}"
+ROLL_SECONDS=${ROLL_SECONDS:-30}
+log "rolling restarts under densik-loadtest solve (8 in flight over $ROLL_TARGET)"
+ROLL_ARGS=(--server "$ROLL_TARGET" --method solve --concurrency 8 --duration "$ROLL_SECONDS"
+           --time-limit $((ROLL_SECONDS + 20)) --max-requests 50000000 --timeout 10
+           --circles 12 --quiet)
+if [ -n "${LOADTEST:-}" ]; then
+  "$LOADTEST" "${ROLL_ARGS[@]}" --json "$OUT/roll.json" > "$OUT/roll.txt" 2>&1 &
+else
+  $PODMAN run --rm --no-healthcheck --network host -v "$OUT:/out" --entrypoint densik-loadtest \
+    "$IMAGE" "${ROLL_ARGS[@]}" --json /out/roll.json > "$OUT/roll.txt" 2>&1 &
+fi
+LOAD_PID=$!
+sleep 3
+for how in stop kill; do
+  for i in 0 1 2; do
+    if [ "$how" = stop ]; then
+      $PODMAN stop -t 15 "$NAME-r$i" > /dev/null 2> >(quiet_systemd)  # SIGTERM: drain
+    else
+      $PODMAN kill -s KILL "$NAME-r$i" > /dev/null 2> >(quiet_systemd)
+    fi
+    $PODMAN rm -f "$NAME-r$i" > /dev/null 2>&1
+    start_replica "$i"
+    log "replica $i replaced ($how) on port ${RPORTS[$i]}"
+    sleep 0.5
+  done
+done
+if ! kill -0 "$LOAD_PID" 2> /dev/null; then
+  echo "docker/test.sh: FAIL: the load ended before the replacements did (raise ROLL_SECONDS)" >&2
+  exit 1
+fi
+wait "$LOAD_PID" || true  # its fixed duration, bounded by --time-limit
+LOAD_PID=""
+python3 - "$OUT/roll.json" "${REQUIRE_NO_REUPLOAD:-0}" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1])); rec = r["recoveries"]
+print(f"rolling: {r['count']} calls, errors {r['errors']}, codes {r['codes']}; recovered "
+      f"{rec['calls']} calls: {rec['map_uploads']} map uploads, {rec['map_inline']} inline, "
+      f"{rec['retries']} retries")
+bad = r["errors"] or r["count"] == 0 or (sys.argv[2] == "1" and rec["map_uploads"] > 0)
+sys.exit(1 if bad else 0)
+PY
 cleanup
 trap - EXIT
 if [ "${PRUNE:-0}" = "1" ]; then $PODMAN image prune -f > /dev/null; fi
