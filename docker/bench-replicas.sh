@@ -17,9 +17,8 @@ export CONTAINERS_CONF=${CONTAINERS_CONF:-$PWD/docker/containers.conf}
 SERVER=$BUILD/server/densik-server
 LOADTEST=$BUILD/client/densik-loadtest
 CLI=$BUILD/client/densik-cli
-# The obstacles of every call, by map_id. densik-loadtest registers the map once, through one
-# (round_robin) connection, and its prebuilt requests do not recover from NOT_FOUND: so the map
-# is put on every replica first.
+# The obstacles of every call, by map_id, put on every replica first so that no measured call
+# pays for an upload (densik-loadtest's calls would upload it on NOT_FOUND).
 MAP=${MAP:-tests/data/bench/map_1000.yaml}
 
 free_ports() {

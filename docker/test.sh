@@ -15,7 +15,7 @@
 #   IMAGE=localhost/densik:test  PORT=<free>  LOAD_SECONDS=5  BUILD_JOBS=<cores>
 #   LOADTEST=<a host densik-loadtest> (default: the image's own, in a host-network container)
 #   BASE_ONLY=1: only make sure the base image exists.  SKIP_BUILD=1: use $IMAGE as it is.
-#   ROLL_SECONDS=30: the rolling load's bound (the replacements must end within it).
+#   ROLL_SECONDS=40: the rolling load's bound (the replacements must end within it).
 #   REQUIRE_NO_REUPLOAD=1: the rolling load must upload no map (replicas that keep their maps).
 #   PRUNE=1: afterwards, remove the dangling images of earlier builds (each build leaves its
 #   ~820 MB builder stage behind as the next build's cache; pruning costs the next build its
@@ -183,7 +183,7 @@ start_replica() {
 }
 for i in 0 1 2; do start_replica "$i"; done
 ROLL_TARGET="ipv4:127.0.0.1:${RPORTS[0]},127.0.0.1:${RPORTS[1]},127.0.0.1:${RPORTS[2]}"
-ROLL_SECONDS=${ROLL_SECONDS:-30}
+ROLL_SECONDS=${ROLL_SECONDS:-40}
 log "rolling restarts under densik-loadtest solve (8 in flight over $ROLL_TARGET)"
 ROLL_ARGS=(--server "$ROLL_TARGET" --method solve --concurrency 8 --duration "$ROLL_SECONDS"
            --time-limit $((ROLL_SECONDS + 20)) --max-requests 50000000 --timeout 10

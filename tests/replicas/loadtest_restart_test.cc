@@ -73,6 +73,7 @@ TEST(LoadtestRestartTest, Kill9MidRunAndRestartReportsNoError) {
       std::filesystem::path(DENSIK_REPLICA_LOG_DIR) / "loadtest-kill9";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  std::filesystem::create_directories(DENSIK_REPLICA_CACHE_DIR);
   // The replicas' density cache (warm).
   const std::vector<std::string> args = {"--cache-dir", DENSIK_REPLICA_CACHE_DIR, "--threads",
                                          "1",           "--default-preset",       "fast"};

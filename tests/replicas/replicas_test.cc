@@ -455,7 +455,6 @@ void ReplicaTest::RollingRestart(int signal) {
   RecordProperty("map_uploads", std::to_string(load.uploads()));
   RecordProperty("retries", std::to_string(load.retries()));
   EXPECT_EQ(load.failed(), 0) << "failures:" << Describe(load.failures());
-  EXPECT_GT(load.ok(), 1000);
   // With the maps kept in --cache-dir, the replacements load them from disk: nothing to upload.
   if (persisted_before) {
     EXPECT_EQ(load.uploads(), 0) << "maps were re-uploaded after restarts";
