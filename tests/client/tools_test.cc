@@ -214,6 +214,26 @@ TEST_F(ToolsTest, LoadtestSolveByIdWithPingComparison) {
   EXPECT_EQ(server_.maps(), 1u);
 }
 
+// --compare-recovery: the same prebuilt calls without recovery, alternating in the same run,
+// beside Ping; no call needed recovering (the map was put on the server before).
+TEST_F(ToolsTest, LoadtestComparesTheRecoveringPathWithTheOldOne) {
+  const json out = LoadTest(server_.address(),
+                            "--method batch --concurrency 2 --requests 20 --batch-size 50 "
+                            "--warmup 2 --rounds 4 --map " +
+                                kMap + " --compare-recovery --compare-ping");
+  EXPECT_EQ(out["count"], 20);
+  EXPECT_EQ(out["errors"], 0);
+  EXPECT_EQ(out["recoveries"]["calls"], 0);
+  EXPECT_EQ(out["recoveries"]["map_uploads"], 0);
+  EXPECT_EQ(out["unrecovered"]["method"], "batch (no recovery)");
+  EXPECT_EQ(out["unrecovered"]["count"], 20);
+  EXPECT_EQ(out["unrecovered"]["errors"], 0);
+  EXPECT_EQ(out["unrecovered"]["targets"], 20 * 50);
+  EXPECT_GT(out["ratio_to_unrecovered"]["p50"].get<double>(), 0);
+  EXPECT_EQ(out["ping"]["count"], 20);
+  EXPECT_GT(out["ratio"]["p50"].get<double>(), 0);
+}
+
 TEST_F(ToolsTest, LoadtestEveryMethodWithoutErrors) {
   const std::string targets = std::string(DENSIK_TEST_DATA_DIR) + "/bench/targets.csv";
   for (const std::string& args :
