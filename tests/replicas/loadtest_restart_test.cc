@@ -116,8 +116,7 @@ TEST(LoadtestRestartTest, Kill9MidRunAndRestartReportsNoError) {
   EXPECT_EQ(report.at("errors").get<int64_t>(), 0) << output;
   EXPECT_GT(report.at("count").get<int64_t>(), 0);
   EXPECT_EQ(report.at("codes").size(), 1u) << report.at("codes").dump();
-  // The restarted server held no map unless it keeps maps in --cache-dir: the load re-uploaded
-  // it (only then, and only from calls that met MAP_NOT_FOUND).
+  // The restarted server read the map back from --cache-dir: the load uploaded nothing.
   bool persisted = false;
   std::error_code error;
   for (const auto& e :
@@ -127,11 +126,8 @@ TEST(LoadtestRestartTest, Kill9MidRunAndRestartReportsNoError) {
       persisted = true;
     }
   }
-  if (persisted) {
-    EXPECT_EQ(recoveries.at("map_uploads").get<int64_t>(), 0) << "the map was re-uploaded";
-  } else {
-    EXPECT_GE(recoveries.at("map_uploads").get<int64_t>(), 1) << "the restart went unnoticed";
-  }
+  EXPECT_TRUE(persisted) << "no file of the map in " << DENSIK_REPLICA_CACHE_DIR;
+  EXPECT_EQ(recoveries.at("map_uploads").get<int64_t>(), 0) << "the map was re-uploaded";
   EXPECT_LE(recoveries.at("map_uploads").get<int64_t>(), 8 * 2) << "more uploads than calls met";
 }
 

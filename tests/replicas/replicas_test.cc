@@ -391,9 +391,9 @@ class RecoveringLoad {
   std::map<std::string, int64_t> failures_;
 };
 
-// Whether the replicas keep registered maps in their --cache-dir (issue 24, part 1): a file
-// there whose name holds the map's id. Until they do, a replacement replica starts without the
-// map and the load re-uploads it.
+// Whether the replicas keep registered maps in their --cache-dir: a file there whose name holds
+// the map's id (maps/<id>.map). A replacement replica reads it back instead of asking for an
+// upload.
 bool MapPersisted(const densik::ObstacleMap& map) {
   std::error_code error;
   for (const auto& entry :
@@ -455,10 +455,10 @@ void ReplicaTest::RollingRestart(int signal) {
   RecordProperty("map_uploads", std::to_string(load.uploads()));
   RecordProperty("retries", std::to_string(load.retries()));
   EXPECT_EQ(load.failed(), 0) << "failures:" << Describe(load.failures());
-  // With the maps kept in --cache-dir, the replacements load them from disk: nothing to upload.
-  if (persisted_before) {
-    EXPECT_EQ(load.uploads(), 0) << "maps were re-uploaded after restarts";
-  }
+  // The maps are kept in --cache-dir, so the replacements load them from disk: nothing to
+  // upload.
+  EXPECT_TRUE(persisted_before) << "no file of the map in " << DENSIK_REPLICA_CACHE_DIR;
+  EXPECT_EQ(load.uploads(), 0) << "maps were re-uploaded after restarts";
 }
 
 TEST_F(ReplicaTest, RollingRestartWithSigtermFailsNoCall) { RollingRestart(SIGTERM); }
