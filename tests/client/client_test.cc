@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <future>
 #include <thread>
 
@@ -131,6 +132,30 @@ TEST_F(ClientTest, MapByIdIsUploadedOnNotFoundThenUsedById) {
   ASSERT_TRUE(inline_grid.ok());
   EXPECT_EQ(inline_grid.solution.states, first.solution.states);
   EXPECT_EQ(inline_grid.solution.collision_free, first.solution.collision_free);
+}
+
+// Next to the controller: the server on a Unix domain socket, dialled as unix:PATH, answers as
+// it does over TCP.
+TEST(UnixSocketTest, AServerOnAUnixSocketAnswersAsOverTcp) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("densik-client-" + std::to_string(::getpid()) + ".sock"))
+                               .string();
+  const ObstacleMap map = BenchMap();
+  std::vector<int> over_unix;
+  {
+    TestServer unix_server("unix:" + path);
+    EXPECT_TRUE(std::filesystem::exists(path));
+    Client client(unix_server.address());
+    EXPECT_TRUE(client.Ping().ok());
+    const SolveResult r = client.Solve(kTarget, map);
+    ExpectConsistent(r, kTarget);
+    EXPECT_TRUE(r.map_uploaded);
+    over_unix = r.solution.states;
+  }
+  TestServer tcp_server;
+  const SolveResult over_tcp = Client(tcp_server.address()).Solve(kTarget, map);
+  ASSERT_TRUE(over_tcp.ok());
+  EXPECT_EQ(over_tcp.solution.states, over_unix);
 }
 
 TEST_F(ClientTest, PutObstacleMapReturnsTheLocalDigest) {
