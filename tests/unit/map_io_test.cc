@@ -127,8 +127,7 @@ TEST_F(MapIoTest, RejectsBadPathFiles) {
                     {"half.csv", "whole"});
   ExpectFormatError([&] { LoadPathsCsv(Write("short.csv", "h\n0,0,1,2\n")); },
                     {"short.csv", "line 2", "path,step,x,y,theta"});
-  ExpectFormatError([&] { LoadPathsCsv(Write("nan.csv", "h\n0,0,1,nan,3\n")); },
-                    {"nan.csv", "y"});
+  ExpectFormatError([&] { LoadPathsCsv(Write("nan.csv", "h\n0,0,1,nan,3\n")); }, {"nan.csv", "y"});
 }
 
 TEST(BenchmarkDataTest, Map1000HasTheDocumentedShape) {

@@ -1,4 +1,5 @@
-// Target lists and paths (CSV) and whole-file reads; map_server maps are read by densik_io (map_file.h).
+// Target lists and paths (CSV) and whole-file reads; map_server maps are read by densik_io
+// (map_file.h).
 #pragma once
 
 #include <filesystem>
