@@ -188,12 +188,23 @@ log "rolling restarts under densik-loadtest solve (8 in flight over $ROLL_TARGET
 ROLL_ARGS=(--server "$ROLL_TARGET" --method solve --concurrency 8 --duration "$ROLL_SECONDS"
            --time-limit $((ROLL_SECONDS + 20)) --max-requests 50000000 --timeout 10
            --circles 12 --quiet)
-if [ -n "${LOADTEST:-}" ]; then
-  "$LOADTEST" "${ROLL_ARGS[@]}" --json "$OUT/roll.json" > "$OUT/roll.txt" 2>&1 &
-else
-  $PODMAN run --rm --no-healthcheck --network host -v "$OUT:/out" --entrypoint densik-loadtest \
-    "$IMAGE" "${ROLL_ARGS[@]}" --json /out/roll.json > "$OUT/roll.txt" 2>&1 &
-fi
+# The load tester on the host (LOADTEST=path) or from the image; args, then the JSON's name.
+run_load() {
+  local json=$1
+  shift
+  if [ -n "${LOADTEST:-}" ]; then
+    "$LOADTEST" "$@" --json "$OUT/$json" > "$OUT/${json%.json}.txt" 2>&1
+  else
+    $PODMAN run --rm --no-healthcheck --network host -v "$OUT:/out" --entrypoint densik-loadtest \
+      "$IMAGE" "$@" --json "/out/$json" > "$OUT/${json%.json}.txt" 2>&1
+  fi
+}
+# A short load first gives every replica every map, as in steady state: the replacements' own
+# recoveries then show whether they read the maps back from their volumes.
+WARM_ARGS=("${ROLL_ARGS[@]}")
+WARM_ARGS[7]=3  # --duration
+run_load warm.json "${WARM_ARGS[@]}" || true
+run_load roll.json "${ROLL_ARGS[@]}" &
 LOAD_PID=$!
 sleep 3
 for how in stop kill; do

@@ -116,6 +116,8 @@ struct SolveArgs {
   std::optional<int> beam_width;
   std::optional<int64_t> node_budget;
   std::optional<double> time_budget_ms;
+  std::vector<int> current;  // the arm's present states; empty: none
+  bool fewest_switches = false;
 };
 
 // The arm over the map. The base pose comes from the model: one more call, only when a figure
@@ -168,6 +170,8 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   settings.beam_width = a.beam_width;
   settings.node_budget = a.node_budget;
   settings.time_budget_ms = a.time_budget_ms;
+  settings.current_states = a.current;
+  if (a.fewest_switches) settings.objective = densik::v1::OBJECTIVE_FEWEST_SWITCHES;
   const densik::Pose2 target(a.x, a.y, a.theta);
 
   densik::Client client(g.server, ClientOptionsOf(g));
@@ -203,6 +207,10 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
                 {"solve_time_us", solve_us},
                 {"round_trip_us", round_trip_us},
                 {"map_uploaded", result.map_uploaded}};
+    if (result.switches) {
+      out["switches"] = *result.switches;
+      out["switches_minimal"] = result.switches_minimal;
+    }
     if (!map.free_space()) out["map_id"] = map.id();
     if (!a.svg_file.empty()) out["svg"] = a.svg_file;
     std::cout << out.dump(2) << "\n";
@@ -223,6 +231,10 @@ int RunSolve(const GlobalOptions& g, const SolveArgs& a) {
   std::cout << "states     ";
   for (int state : s.states) std::cout << " " << state;
   std::cout << "\n";
+  if (result.switches) {
+    std::printf("switches    %d from --current%s\n", *result.switches,
+                result.switches_minimal ? " (proved fewest)" : "");
+  }
   std::printf("time        %.1f us solving on the server, %.0f us round trip\n", solve_us,
               round_trip_us);
   if (!map.free_space()) {
@@ -405,6 +417,13 @@ void AddSolveFlags(CLI::App* solve_cmd, SolveArgs& solve) {
       ->add_option("--time-budget-ms", solve.time_budget_ms,
                    "search time budget (default: the server's)")
       ->check(CLI::PositiveNumber);
+  solve_cmd
+      ->add_option("--current", solve.current,
+                   "the arm's present states, one per module, base first (e.g. 2,2,1,...): the "
+                   "answer counts its switches from them")
+      ->delimiter(',');
+  solve_cmd->add_flag("--fewest-switches", solve.fewest_switches,
+                      "the converged answer that changes the fewest modules from --current");
 }
 
 // The subcommands, in `commands` in the order solve, info, health, put-map.

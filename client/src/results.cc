@@ -14,6 +14,8 @@ SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response
   out.outcome = response.outcome();
   out.verdict = response.verdict();
   out.search_nodes = response.search_nodes();
+  if (response.has_switches()) out.switches = response.switches();
+  out.switches_minimal = response.switches_minimal();
   return out;
 }
 

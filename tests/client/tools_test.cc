@@ -206,6 +206,35 @@ TEST_F(ToolsTest, CliPutMapOfEveryCorpusMapAndSolvesOverItAreRight) {
   std::filesystem::remove_all(dir);
 }
 
+// A controller's query from the shell: the present states, the fewest switches from them.
+TEST_F(ToolsTest, CliSolveFromThePresentStatesWithTheFewestSwitches) {
+  const std::vector<int> present(17, 2);
+  std::string current;
+  for (int s : present) {
+    if (!current.empty()) current.push_back(',');
+    current.append(std::to_string(s));
+  }
+  const auto r =
+      RunCommand(Cli("--json solve --x 15.5 --y 1 --theta 0.2 --preset exact "
+                     "--time-budget-ms 1000 --fewest-switches --current " +
+                     current));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const json answer = json::parse(r.out);
+  const std::vector<int> states = answer["states"].get<std::vector<int>>();
+  ASSERT_EQ(states.size(), 17u);
+  int switches = 0;
+  for (size_t i = 0; i < states.size(); ++i) switches += states[i] != present[i];
+  EXPECT_EQ(answer["switches"].get<int>(), switches);
+  EXPECT_TRUE(answer["switches_minimal"].get<bool>());
+  EXPECT_TRUE(answer["converged"].get<bool>());
+  const auto text = RunCommand(Cli("solve --x 15.5 --y 1 --theta 0.2 --current " + current));
+  EXPECT_NE(text.out.find("switches    "), std::string::npos) << text.out;
+  // The objective needs the present states: the server names the missing field.
+  const auto missing = RunCommand(Cli("solve --x 15.5 --y 1 --theta 0.2 --fewest-switches 2>&1"));
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.out.find("current_states"), std::string::npos) << missing.out;
+}
+
 TEST_F(ToolsTest, CliHealthOfStoppedServerIsUnavailable) {
   const std::string address = server_.address();
   server_.Stop();

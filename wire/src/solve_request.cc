@@ -28,6 +28,7 @@ void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
   if (settings.beam_width) out->set_beam_width(*settings.beam_width);
   if (settings.node_budget) out->set_node_budget(*settings.node_budget);
   if (settings.time_budget_ms) out->set_time_budget_ms(*settings.time_budget_ms);
+  out->set_objective(settings.objective);
 }
 
 void FillObstacles(const ObstacleMap& map, v1::SolveRequest* request) { FillMap(map, request); }
@@ -44,6 +45,8 @@ v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
   if (settings.base) ToWire(*settings.base, request.mutable_base());
+  request.mutable_current_states()->Add(settings.current_states.begin(),
+                                        settings.current_states.end());
   return request;
 }
 
@@ -56,6 +59,8 @@ v1::SolveBatchRequest MakeSolveBatchRequest(std::span<const Pose2> targets, cons
   FillObstacles(map, &request);
   FillOptions(settings, request.mutable_options());
   if (settings.base) ToWire(*settings.base, request.mutable_base());
+  request.mutable_current_states()->Add(settings.current_states.begin(),
+                                        settings.current_states.end());
   return request;
 }
 

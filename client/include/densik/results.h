@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -53,6 +54,10 @@ struct SolveResult {
   /// What the server's search proved (converged, not found, unreachable, blocked).
   v1::Verdict verdict = v1::VERDICT_UNSPECIFIED;
   int64_t search_nodes = 0;  ///< Partial chains the search expanded after its greedy pass.
+  /// With SolveSettings::current_states: the modules the answer changes from them.
+  std::optional<int> switches = std::nullopt;
+  /// The fewest-switches search proved that no converged configuration changes fewer.
+  bool switches_minimal = false;
   bool ok() const { return status.ok(); }
 };
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "densik/se2.h"
 #include "densik/sectors.h"
@@ -31,6 +32,12 @@ struct SolveSettings {
   std::optional<int> beam_width;
   std::optional<int64_t> node_budget;
   std::optional<double> time_budget_ms;
+  /// The arm's present configuration, one state per module (empty = none): answers count
+  /// their switches against it (SolveResult::switches).
+  std::vector<int> current_states;
+  /// OBJECTIVE_FEWEST_SWITCHES: the converged configuration that changes the fewest modules
+  /// from current_states (which it needs).
+  v1::Objective objective = v1::OBJECTIVE_UNSPECIFIED;
 };
 
 }  // namespace densik::wire
