@@ -55,6 +55,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     DENSIK_FUZZ_CHECK(status.error_code() == grpc::StatusCode::NOT_FOUND);
     return 0;
   }
+  // current_states is checked against the manipulator once it is known.
+  const grpc::Status present =
+      wire::CheckCurrentStates(query.current_states, manipulator->manipulator);
+  if (!present.ok()) {
+    DENSIK_FUZZ_CHECK(status.error_code() == grpc::StatusCode::INVALID_ARGUMENT);
+    DENSIK_FUZZ_CHECK(status.error_message() == present.error_message());
+    return 0;
+  }
   std::optional<OccupancyGrid> grid;
   switch (query.obstacles.kind) {
     case wire::ObstacleSpec::Kind::kFreeSpace:

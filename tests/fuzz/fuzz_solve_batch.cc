@@ -36,8 +36,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   if (!prepared.ok()) {
-    // No map is registered in this process, and an unknown manipulator is NOT_FOUND too.
-    DENSIK_FUZZ_CHECK(prepared.error_code() == grpc::StatusCode::NOT_FOUND);
+    // No map is registered in this process, and an unknown manipulator is NOT_FOUND too; the
+    // present states are checked against the manipulator once it is known.
+    const server::LoadedManipulator* arm = engine.catalog()->Find(query.manipulator);
+    const bool bad_present =
+        arm != nullptr && !wire::CheckCurrentStates(query.current_states, arm->manipulator).ok();
+    DENSIK_FUZZ_CHECK(prepared.error_code() == (bad_present ? grpc::StatusCode::INVALID_ARGUMENT
+                                                            : grpc::StatusCode::NOT_FOUND));
     return 0;
   }
   DENSIK_FUZZ_CHECK(query.obstacles.kind != wire::ObstacleSpec::Kind::kMapId);
