@@ -80,6 +80,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   // Everything the conversion accepts, the engine must solve.
   DENSIK_FUZZ_CHECK(status.ok());
-  densik::fuzz::CheckResponse(*manipulator, grid ? &*grid : nullptr, response);
+  densik::fuzz::CheckResponse(*manipulator, grid ? &*grid : nullptr, response,
+                              query.options.solve.base);
   return 0;
 }

@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const densik::OccupancyGrid* grid = nullptr;
   if (query.obstacles.kind == wire::ObstacleSpec::Kind::kInlineGrid) grid = &*query.obstacles.grid;
   for (const densik::v1::SolveResponse& r : response.results()) {
-    densik::fuzz::CheckResponse(*job.manipulator, grid, r);
+    densik::fuzz::CheckResponse(*job.manipulator, grid, r, job.query.options.solve.base);
   }
   return 0;
 }

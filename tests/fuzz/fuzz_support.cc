@@ -49,8 +49,10 @@ Manipulator CacheManipulator() {
 }
 
 void CheckResponse(const server::LoadedManipulator& manipulator, const OccupancyGrid* grid,
-                   const v1::SolveResponse& response) {
-  const Manipulator& arm = manipulator.manipulator;
+                   const v1::SolveResponse& response, const std::optional<Pose2>& base) {
+  // The arm where the request put its base.
+  const Manipulator arm(manipulator.manipulator.name(), manipulator.manipulator.modules(),
+                        base.value_or(manipulator.manipulator.base()));
   DENSIK_FUZZ_CHECK(response.states_size() == arm.num_modules());
   DENSIK_FUZZ_CHECK(response.frames_size() == 3 * arm.num_modules());
   std::vector<int> states(response.states().begin(), response.states().end());

@@ -3,6 +3,8 @@
 // invariant is a finding in every build (the fuzz build and the plain replay tests alike).
 #pragma once
 
+#include <optional>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -44,6 +46,7 @@ Manipulator CacheManipulator();
 /// module within range, finite numbers, a known outcome, and the collision verdict equal to
 /// the exact test of core/collision.h on `grid` (nullptr: free space, always collision-free).
 void CheckResponse(const server::LoadedManipulator& manipulator, const OccupancyGrid* grid,
-                   const v1::SolveResponse& response);
+                   const v1::SolveResponse& response,
+                   const std::optional<Pose2>& base = std::nullopt);
 
 }  // namespace densik::fuzz
