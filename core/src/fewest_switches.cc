@@ -1,5 +1,7 @@
 #include "densik/fewest_switches.h"
 
+#include "found_solution.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -194,20 +196,6 @@ class SwitchLevels {
   bool cut_ = false;
 };
 
-// The solution of a configuration the levels found: every body was tested on the way.
-Solution FoundSolution(const Manipulator& arm, const std::vector<int>& states, const Pose2& target,
-                       const SolveOptions& options) {
-  Solution s;
-  s.states = states;
-  s.frames = arm.ForwardKinematics(states, options.base.value_or(arm.base()));
-  s.end_effector = s.frames.back();
-  s.error = PoseError(s.end_effector, target, options.length_scale_squared);
-  s.collision_free = true;
-  s.first_colliding_module = -1;
-  s.converged = s.error <= options.tolerance;
-  return s;
-}
-
 // Whether the levels run without a node budget, so that each is exhaustive unless the time
 // budget cuts it (which the level reports).
 bool ExhaustiveLevels(const SearchOptions& options) {
@@ -228,7 +216,8 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
   SwitchLevels levels(searcher, target, obstacles, options, current);
   SwitchSearchResult result;
   auto finish = [&](int level, bool lower_levels_exhausted) {
-    result.search.solution = FoundSolution(arm, levels.best_states(), target, options.solve);
+    result.search.solution =
+        internal::FoundSolution(arm, levels.best_states(), target, options.solve);
     result.search.verdict = Verdict::kConverged;
     result.switches = level;
     result.minimal = lower_levels_exhausted;

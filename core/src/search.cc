@@ -1,5 +1,7 @@
 #include "densik/search.h"
 
+#include "found_solution.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -93,20 +95,6 @@ void ValidateSearchOptions(const SearchOptions& options) {
   if (options.time_budget.count() < 0) {
     throw std::invalid_argument("search: time_budget must be >= 0");
   }
-}
-
-// The solution of a configuration the search found: every body was tested on the way.
-Solution FoundSolution(const Manipulator& manipulator, const std::vector<int>& states,
-                       const Pose2& target, const SolveOptions& options) {
-  Solution s;
-  s.states = states;
-  s.frames = manipulator.ForwardKinematics(states, options.base.value_or(manipulator.base()));
-  s.end_effector = s.frames.back();
-  s.error = PoseError(s.end_effector, target, options.length_scale_squared);
-  s.collision_free = true;
-  s.first_colliding_module = -1;
-  s.converged = s.error <= options.tolerance;
-  return s;
 }
 
 }  // namespace
@@ -482,7 +470,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   run.SetFallback(result.solution);
 
   auto adopt = [&](const std::vector<int>& states) {
-    result.solution = FoundSolution(manipulator_, states, target, options.solve);
+    result.solution = internal::FoundSolution(manipulator_, states, target, options.solve);
   };
 
   bool found = false;
