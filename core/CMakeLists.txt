@@ -13,6 +13,7 @@ add_library(densik_core
   src/reach.cc
   src/search.cc
   src/fewest_switches.cc
+  src/transition.cc
   src/module_kinds.cc
   src/arm_model.cc
   src/density_memory.cc

@@ -14,6 +14,7 @@
 #include "densik/wire/manipulator.h"
 #include "densik/wire/request_validation.h"
 #include "densik/wire/response.h"
+#include "transition_plans.h"
 
 namespace densik::server {
 
@@ -159,6 +160,10 @@ bool Engine::LoadStoredMap(const Digest& id) {
 void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                       const ObstacleField* obstacles, const SearchOptions& options,
                       const PresentConfiguration& present, v1::SolveResponse* response) {
+  if (present.plan_transition) {
+    SolveWithTransition(manipulator, target, obstacles, options, present, response);
+    return;
+  }
   SearchResult result;
   bool minimal = false;
   if (present.fewest_switches) {
@@ -169,11 +174,51 @@ void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
   } else {
     result = manipulator.searcher().Search(target, obstacles, options);
   }
+  Answer(manipulator, target, options, result, present.states, minimal, response);
+}
+
+void Engine::SolveWithTransition(const LoadedManipulator& manipulator, const Pose2& target,
+                                 const ObstacleField* obstacles, const SearchOptions& options,
+                                 const PresentConfiguration& present, v1::SolveResponse* response) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = options.time_budget.count() > 0
+                            ? start + options.time_budget
+                            : std::chrono::steady_clock::time_point::max();
+  const Manipulator& arm = manipulator.manipulator;
+  TransitionPlans plans(obstacles, arm, present.states, options.solve.base.value_or(arm.base()),
+                        deadline);
+  const ConfigurationFilter safe = [&plans](std::span<const int> s) { return plans.Safe(s); };
+  SearchResult result;
+  bool minimal = false;
+  if (!present.fewest_switches) result = manipulator.searcher().Search(target, obstacles, options);
+  // The fewest-switches search among the answers with a safe transition: the objective's own,
+  // or the fallback when the preset's answer has none.
+  if (present.fewest_switches ||
+      (result.solution.converged && !plans.Safe(result.solution.states))) {
+    SearchOptions left = options;
+    if (options.time_budget.count() > 0) {
+      left.time_budget = std::max(std::chrono::nanoseconds(1),
+                                  options.time_budget - (std::chrono::steady_clock::now() - start));
+    }
+    SwitchSearchResult fewest =
+        SearchFewestSwitches(manipulator.searcher(), target, obstacles, left, present.states, safe);
+    if (present.fewest_switches || fewest.accepted) {
+      result = std::move(fewest.search);
+      minimal = present.fewest_switches && fewest.minimal;
+    }
+  }
+  Answer(manipulator, target, options, result, present.states, minimal, response);
+  if (result.solution.converged) wire::SetTransition(plans.To(result.solution.states), response);
+}
+
+void Engine::Answer(const LoadedManipulator& manipulator, const Pose2& target,
+                    const SearchOptions& options, const SearchResult& result,
+                    std::span<const int> present, bool minimal, v1::SolveResponse* response) {
   const v1::Outcome outcome =
       wire::ClassifyOutcome(result, target, manipulator.manipulator, options.solve);
   outcome_counters_[outcome]->Increment();
   wire::FromSearchResult(result, outcome, response);
-  wire::SetSwitches(present.states, result.solution, minimal, response);
+  wire::SetSwitches(present, result.solution, minimal, response);
 }
 
 grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* response,
@@ -202,7 +247,7 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
       return s;
     }
     SolveOne(*manipulator, query.target, obstacles.get(), query.options,
-             {query.current_states, query.fewest_switches}, response);
+             {query.current_states, query.fewest_switches, query.plan_transition}, response);
   } catch (const std::exception& e) {
     // Validation should have caught anything the core rejects; this is a bug if it happens.
     return grpc::Status(grpc::StatusCode::INTERNAL, std::string("solve failed: ") + e.what());
@@ -278,10 +323,11 @@ void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,
             break;
           }
           for (int k = begin; k < std::min(begin + kChunk, n); ++k) {
-            SolveOne(*job.manipulator, job.query.targets[static_cast<size_t>(k)],
-                     job.obstacles.get(), job.query.options,
-                     {job.query.current_states, job.query.fewest_switches},
-                     results->mutable_results(k));
+            SolveOne(
+                *job.manipulator, job.query.targets[static_cast<size_t>(k)], job.obstacles.get(),
+                job.query.options,
+                {job.query.current_states, job.query.fewest_switches, job.query.plan_transition},
+                results->mutable_results(k));
           }
         }
       } catch (const std::exception& e) {

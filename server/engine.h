@@ -160,10 +160,19 @@ class Engine {
   struct PresentConfiguration {
     std::span<const int> states;
     bool fewest_switches = false;
+    bool plan_transition = false;
   };
   void SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                 const ObstacleField* obstacles, const SearchOptions& options,
                 const PresentConfiguration& present, v1::SolveResponse* response);
+  // SolveOne with SolveOptions.plan_transition: answers with a safe transition preferred.
+  void SolveWithTransition(const LoadedManipulator& manipulator, const Pose2& target,
+                           const ObstacleField* obstacles, const SearchOptions& options,
+                           const PresentConfiguration& present, v1::SolveResponse* response);
+  // Writes a search's answer, its outcome (counted) and its switches.
+  void Answer(const LoadedManipulator& manipulator, const Pose2& target,
+              const SearchOptions& options, const SearchResult& result,
+              std::span<const int> present, bool minimal, v1::SolveResponse* response);
 
   RequestLimits limits_;
   MapRegistry maps_;

@@ -66,8 +66,10 @@ void ValidateQuery(const Manipulator& arm, const Pose2& target, const ObstacleFi
 class SwitchLevels {
  public:
   SwitchLevels(const Searcher& searcher, const Pose2& target, const ObstacleField* obstacles,
-               const SearchOptions& options, std::span<const int> current)
+               const SearchOptions& options, std::span<const int> current,
+               const ConfigurationFilter& accept)
       : arm_(searcher.solver().manipulator()),
+        accept_(accept),
         reach_(searcher.reach()),
         target_(target),
         obstacles_(obstacles),
@@ -145,9 +147,11 @@ class SwitchLevels {
       if (Collides(i, state, frame)) return;
       frame = frame * Transform(i, state);
     }
+    candidate_ = states_;
+    std::copy(current_.begin() + first, current_.end(), candidate_.begin() + first);
+    if (accept_ && !accept_(candidate_)) return;
     best_error_ = error;
-    best_states_ = states_;
-    std::copy(current_.begin() + first, current_.end(), best_states_.begin() + first);
+    best_states_ = candidate_;
   }
 
   // Module `i` onwards from its proximal frame, with at most `switches` changes left.
@@ -176,6 +180,7 @@ class SwitchLevels {
   }
 
   const Manipulator& arm_;
+  const ConfigurationFilter& accept_;
   const ReachTable* reach_;
   const Pose2 target_;
   const ObstacleField* obstacles_;
@@ -190,6 +195,7 @@ class SwitchLevels {
   std::vector<double> suffix_reach_;
   std::vector<int> states_;
   std::vector<int> best_states_;
+  std::vector<int> candidate_;
   double best_error_ = 0.0;
   int64_t nodes_ = 0;
   int64_t node_limit_ = 0;
@@ -206,14 +212,14 @@ bool ExhaustiveLevels(const SearchOptions& options) {
 
 SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& target,
                                         const ObstacleField* obstacles,
-                                        const SearchOptions& options,
-                                        std::span<const int> current) {
+                                        const SearchOptions& options, std::span<const int> current,
+                                        const ConfigurationFilter& accept) {
   const auto start = Clock::now();
   const Manipulator& arm = searcher.solver().manipulator();
   ValidateQuery(arm, target, obstacles, options.solve);
   ValidateCurrent(arm, current);
   const bool exact = ExhaustiveLevels(options);
-  SwitchLevels levels(searcher, target, obstacles, options, current);
+  SwitchLevels levels(searcher, target, obstacles, options, current, accept);
   SwitchSearchResult result;
   auto finish = [&](int level, bool lower_levels_exhausted) {
     result.search.solution =
@@ -249,7 +255,9 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
     result.search.solution.solve_time = Clock::now() - start;
     return result;
   }
-  const int bound = CountSwitches(current, ordinary.states);
+  // An answer the filter refuses bounds nothing: the levels go on to the whole chain.
+  const bool bounded = !accept || accept(ordinary.states);
+  const int bound = bounded ? CountSwitches(current, ordinary.states) : arm.num_modules();
   // The exact preset also searches the bound's own level, for the solution of least error.
   const int last_level = exact ? bound : std::min(bound - 1, kBudgetedLevels);
   for (int level = kCheapLevels; level <= last_level; ++level) {
@@ -257,8 +265,9 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
     if (found) return finish(level, all_exhausted);
     all_exhausted = all_exhausted && levels.exhausted();
   }
-  result.switches = bound;
-  result.minimal = exact && all_exhausted;
+  result.switches = CountSwitches(current, ordinary.states);
+  result.minimal = bounded && exact && all_exhausted;
+  result.accepted = bounded;
   result.search.nodes += levels.nodes();
   result.search.solution.solve_time = Clock::now() - start;
   return result;

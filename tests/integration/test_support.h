@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -142,6 +143,66 @@ inline void ExpectConsistent(const v1::SolveResponse& r, const Pose2& target,
                                                 : v1::OUTCOME_NOT_CONVERGED;
   EXPECT_EQ(r.outcome(), expected);
   EXPECT_GE(r.solve_time_us(), 0.0);
+}
+
+/// Joint positions of paper-17 (base at the origin, then every distal origin).
+inline std::vector<Eigen::Vector2d> PaperJointPoints(const std::vector<int>& states) {
+  std::vector<Eigen::Vector2d> points{Eigen::Vector2d::Zero()};
+  double theta = 0.0;
+  for (int s : states) {
+    theta += (s - 2) * 18.0 * std::numbers::pi / 180.0;
+    points.push_back(points.back() + Eigen::Vector2d(std::cos(theta), std::sin(theta)));
+  }
+  return points;
+}
+
+inline bool PaperChainCollides(const OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& p) {
+  for (size_t k = 0; k + 1 < p.size(); ++k) {
+    if (SegmentCollides(grid, p[k], p[k + 1])) return true;
+  }
+  return false;
+}
+
+/// Checks a TRANSITION_SAFE answer of paper-17 without the planner's code: the switches take
+/// `present` to the answer's states, each switching a differing module once; every
+/// configuration on the way is collision-free, and so is every motion: the rest of the chain
+/// turned about the switching joint, sampled so that no point moves more than an eighth of a
+/// cell between samples, each segment tested with the exact segment-versus-cell test.
+inline void ExpectSafeTransition(const std::vector<int>& present, const v1::SolveResponse& r,
+                                 const OccupancyGrid& grid) {
+  ASSERT_EQ(r.transition_status(), v1::TRANSITION_SAFE);
+  std::vector<int> config = present;
+  std::vector<bool> switched(present.size(), false);
+  ASSERT_FALSE(PaperChainCollides(grid, PaperJointPoints(config)));
+  for (const v1::Switch& s : r.transition()) {
+    ASSERT_GE(s.module(), 0);
+    ASSERT_LT(s.module(), static_cast<int>(config.size()));
+    const size_t m = static_cast<size_t>(s.module());
+    ASSERT_FALSE(switched[m]) << "module " << m << " switched twice";
+    switched[m] = true;
+    ASSERT_EQ(config[m], s.from_state());
+    const std::vector<Eigen::Vector2d> joints = PaperJointPoints(config);
+    const double turn = (s.to_state() - s.from_state()) * 18.0 * std::numbers::pi / 180.0;
+    double radius = 0.0;
+    for (size_t k = m; k < joints.size(); ++k) {
+      radius = std::max(radius, (joints[k] - joints[m]).norm());
+    }
+    const int intervals =
+        static_cast<int>(std::ceil(radius * std::abs(turn) / (grid.resolution() / 8.0)));
+    for (int i = 1; i < intervals; ++i) {
+      const double a = turn * i / intervals;
+      std::vector<Eigen::Vector2d> moved = joints;
+      for (size_t k = m + 1; k < joints.size(); ++k) {
+        const Eigen::Vector2d d = joints[k] - joints[m];
+        moved[k] = joints[m] + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(),
+                                               std::sin(a) * d.x() + std::cos(a) * d.y());
+      }
+      ASSERT_FALSE(PaperChainCollides(grid, moved)) << "module " << m << " at " << a << " rad";
+    }
+    config[m] = s.to_state();
+    ASSERT_FALSE(PaperChainCollides(grid, PaperJointPoints(config))) << "after module " << m;
+  }
+  EXPECT_EQ(config, std::vector<int>(r.states().begin(), r.states().end()));
 }
 
 /// Whether a response equals an in-process solution exactly (every state and every double).

@@ -15,6 +15,7 @@ add_executable(densik_core_tests
   solver_test.cc
   search_test.cc
   fewest_switches_test.cc
+  transition_test.cc
   module_kinds_test.cc
   arm_model_test.cc
   density_memory_test.cc

@@ -4,9 +4,11 @@
 // those.
 #include "densik/fewest_switches.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -163,6 +165,54 @@ TEST(FewestSwitchesTest, TheExactPresetProvesTheBruteForceMinimum) {
   EXPECT_GT(none, 0);
   EXPECT_GT(zero, 0);
   EXPECT_GT(several, 20);
+}
+
+// A filter (here: module 2 may not end in the present state of module 3, and the tip only in
+// state 2) changes what counts: the exact preset proves the brute-force minimum among the
+// configurations the filter accepts.
+TEST(FewestSwitchesTest, TheExactPresetProvesTheMinimumAmongFilteredConfigurations) {
+  const Fixture& f = Shared();
+  const Searcher searcher(f.arm, f.densities, &f.reach);
+  const SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<size_t> pick(0, f.all.size() - 1);
+  std::normal_distribution<double> jitter(0.0, 0.08);
+  int found = 0, refused_only = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Configuration& near = f.all[pick(rng)];
+    const Pose2 target(near.end.x + jitter(rng), near.end.y + jitter(rng),
+                       near.end.theta + jitter(rng));
+    const std::vector<int> present = Present(rng, near);
+    auto accepted = [&](std::span<const int> s) { return s[2] != present[3] && s[6] == 2; };
+    int fewest = std::numeric_limits<int>::max();
+    bool any = false;
+    for (const Configuration& c : f.all) {
+      if (c.collides || ReferenceError(c.end, target) > kDefaultTolerance) continue;
+      any = true;
+      if (accepted(c.states)) fewest = std::min(fewest, Hamming(c.states, present));
+    }
+    const SwitchSearchResult r =
+        SearchFewestSwitches(searcher, target, &f.field, exact, present, accepted);
+    SCOPED_TRACE(trial);
+    if (fewest == std::numeric_limits<int>::max()) {
+      refused_only += any;
+      // Nothing acceptable: the ordinary answer (if any), marked as refused.
+      if (r.search.solution.converged) {
+        EXPECT_FALSE(r.accepted);
+      }
+      EXPECT_FALSE(r.minimal);
+      continue;
+    }
+    ++found;
+    ASSERT_TRUE(r.search.solution.converged);
+    EXPECT_TRUE(r.accepted);
+    EXPECT_TRUE(r.minimal);
+    EXPECT_TRUE(accepted(r.search.solution.states));
+    EXPECT_EQ(r.switches, fewest);
+    EXPECT_EQ(Hamming(r.search.solution.states, present), fewest);
+  }
+  EXPECT_GT(found, 25);
+  EXPECT_GT(refused_only, 0);
 }
 
 TEST(FewestSwitchesTest, BudgetedPresetsReturnAValidAnswerAndCountItsSwitches) {

@@ -25,6 +25,14 @@ const EnumTable<Verdict, v1::Verdict> kVerdicts = {{Verdict::kConverged, v1::VER
                                                    {Verdict::kNotFound, v1::VERDICT_NOT_FOUND},
                                                    {Verdict::kUnreachable, v1::VERDICT_UNREACHABLE},
                                                    {Verdict::kBlocked, v1::VERDICT_BLOCKED}};
+const EnumTable<TransitionStatus, v1::TransitionStatus> kTransitionStatuses = {
+    {TransitionStatus::kSafe, v1::TRANSITION_SAFE},
+    {TransitionStatus::kNone, v1::TRANSITION_NONE},
+    {TransitionStatus::kUndecided, v1::TRANSITION_UNDECIDED}};
+const EnumTable<v1::TransitionStatus, const char*> kTransitionStatusNames = {
+    {v1::TRANSITION_SAFE, "SAFE"},
+    {v1::TRANSITION_NONE, "NONE"},
+    {v1::TRANSITION_UNDECIDED, "UNDECIDED"}};
 const EnumTable<v1::Verdict, const char*> kVerdictNames = {{v1::VERDICT_CONVERGED, "CONVERGED"},
                                                            {v1::VERDICT_NOT_FOUND, "NOT_FOUND"},
                                                            {v1::VERDICT_UNREACHABLE, "UNREACHABLE"},
@@ -81,6 +89,14 @@ bool IsKnown(v1::SearchMode mode) {
 }
 
 v1::Verdict ToWire(Verdict verdict) { return WireOf(kVerdicts, verdict, v1::VERDICT_UNSPECIFIED); }
+
+v1::TransitionStatus ToWire(TransitionStatus status) {
+  return WireOf(kTransitionStatuses, status, v1::TRANSITION_STATUS_UNSPECIFIED);
+}
+
+const char* TransitionStatusName(v1::TransitionStatus status) {
+  return WireOf(kTransitionStatusNames, status, static_cast<const char*>("UNSPECIFIED"));
+}
 
 const char* VerdictName(v1::Verdict verdict) {
   return WireOf(kVerdictNames, verdict, static_cast<const char*>("UNSPECIFIED"));

@@ -81,9 +81,10 @@ grpc::Status ToBase(const Request& request, SolveOptions* out) {
 
 // The present configuration and the objective that needs it. Its length and ranges depend on
 // the manipulator: CheckCurrentStates.
-template <typename Request>
-grpc::Status ToCurrentStates(const Request& request, std::vector<int>* current,
-                             bool* fewest_switches) {
+template <typename Request, typename Query>
+grpc::Status ToCurrentStates(const Request& request, Query* out) {
+  std::vector<int>* current = &out->current_states;
+  bool* fewest_switches = &out->fewest_switches;
   const v1::Objective objective = request.options().objective();
   if (!v1::Objective_IsValid(objective)) {
     return Invalid("options.objective",
@@ -94,6 +95,12 @@ grpc::Status ToCurrentStates(const Request& request, std::vector<int>* current,
     return Invalid("current_states",
                    "required by options.objective OBJECTIVE_FEWEST_SWITCHES: the arm's present "
                    "state of every module");
+  }
+  out->plan_transition = request.options().plan_transition();
+  if (out->plan_transition && request.current_states().empty()) {
+    return Invalid("current_states",
+                   "required by options.plan_transition: the arm's present state of every "
+                   "module, where the transition starts");
   }
   current->assign(request.current_states().begin(), request.current_states().end());
   return grpc::Status::OK;
@@ -274,8 +281,7 @@ grpc::Status ToSharedFields(const Request& request, const RequestLimits& limits,
   }
   out->tolerance_set = request.options().has_tolerance();
   if (grpc::Status s = ToBase(request, &out->options.solve); !s.ok()) return s;
-  if (grpc::Status s = ToCurrentStates(request, &out->current_states, &out->fewest_switches);
-      !s.ok()) {
+  if (grpc::Status s = ToCurrentStates(request, out); !s.ok()) {
     return s;
   }
   return ToObstacles(request, limits, out->outside_occupied, &out->obstacles);

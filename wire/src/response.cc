@@ -56,6 +56,16 @@ void SetSwitches(std::span<const int> current, const Solution& solution, bool mi
   out->set_switches_minimal(minimal);
 }
 
+void SetTransition(const Transition& transition, v1::SolveResponse* out) {
+  out->set_transition_status(ToWire(transition.status));
+  for (const Switch& s : transition.switches) {
+    v1::Switch* wire = out->add_transition();
+    wire->set_module(s.module);
+    wire->set_from_state(s.from_state);
+    wire->set_to_state(s.to_state);
+  }
+}
+
 void FromResponse(const v1::SolveResponse& response, Solution* out) {
   out->states.assign(response.states().begin(), response.states().end());
   // Whole triples only: a server that sent a partial one would not make this read past the end.

@@ -6,6 +6,7 @@
 
 #include "densik/search.h"
 #include "densik/sectors.h"
+#include "densik/transition.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 
 namespace densik::wire {
@@ -32,6 +33,12 @@ bool IsKnown(v1::SearchMode mode);
 
 /// The wire value of a verdict (VERDICT_UNSPECIFIED for a value outside the enum).
 v1::Verdict ToWire(Verdict verdict);
+
+/// The wire value of a transition status.
+v1::TransitionStatus ToWire(TransitionStatus status);
+
+/// The name of a transition status ("SAFE", "NONE", "UNDECIDED"; "UNSPECIFIED" otherwise).
+const char* TransitionStatusName(v1::TransitionStatus status);
 
 /// The name of a verdict ("CONVERGED", "NOT_FOUND", "UNREACHABLE", "BLOCKED"; "UNSPECIFIED"
 /// for any other value).

@@ -36,6 +36,8 @@ struct SolveQuery {
   std::vector<int> current_states;
   /// OBJECTIVE_FEWEST_SWITCHES (current_states is then not empty).
   bool fewest_switches = false;
+  /// SolveOptions.plan_transition (current_states is then not empty).
+  bool plan_transition = false;
 };
 
 /// A validated SolveBatchRequest.
@@ -48,6 +50,7 @@ struct BatchQuery {
   bool tolerance_set = false;
   std::vector<int> current_states;
   bool fewest_switches = false;
+  bool plan_transition = false;
 };
 
 }  // namespace densik::wire

@@ -10,6 +10,7 @@
 #include "densik/se2.h"
 #include "densik/search.h"
 #include "densik/solver.h"
+#include "densik/transition.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 #include "densik/wire/digest.h"
 
@@ -31,6 +32,9 @@ void FromSearchResult(const SearchResult& result, v1::Outcome outcome, v1::Solve
 /// gave none), and whether the search proved them fewest.
 void SetSwitches(std::span<const int> current, const Solution& solution, bool minimal,
                  v1::SolveResponse* out);
+
+/// The planned transition of an answer (SolveOptions.plan_transition).
+void SetTransition(const Transition& transition, v1::SolveResponse* out);
 
 /// The solution a response holds: states, frames (whole triples only), end pose, error,
 /// collision_free, first_colliding_module, converged and solve_time (the server's).
