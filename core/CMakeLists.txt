@@ -14,6 +14,7 @@ add_library(densik_core
   src/search.cc
   src/fewest_switches.cc
   src/transition.cc
+  src/path_search.cc
   src/module_kinds.cc
   src/arm_model.cc
   src/density_memory.cc

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "densik/fewest_switches.h"
+#include "densik/path_search.h"
 #include "densik/wire/digest.h"
 #include "densik/wire/enums.h"
 #include "densik/wire/error_reason.h"
@@ -253,6 +254,70 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
     return grpc::Status(grpc::StatusCode::INTERNAL, std::string("solve failed: ") + e.what());
   }
   return grpc::Status::OK;
+}
+
+PathOptions Engine::ToPathOptions(const PathQuery& query,
+                                  std::chrono::system_clock::time_point deadline) {
+  PathOptions options;
+  options.search = query.options;
+  options.candidates = query.candidates;
+  options.plan_transitions = query.plan_transition;
+  options.transition.max_motions = TransitionPlans::kPathMaxMotions;
+  if (deadline != std::chrono::system_clock::time_point::max()) {
+    options.deadline = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           deadline - std::chrono::system_clock::now());
+  }
+  return options;
+}
+
+grpc::Status Engine::SolvePath(const v1::SolvePathRequest& request, v1::SolvePathResponse* response,
+                               std::chrono::system_clock::time_point deadline) {
+  const auto start = std::chrono::steady_clock::now();
+  PathQuery query;
+  if (grpc::Status s = wire::ToPathQuery(request, limits_, &query); !s.ok()) return s;
+  const LoadedManipulator* manipulator = nullptr;
+  if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
+  ApplyArmSettings(manipulator->settings, query.tolerance_set, &query.options.solve);
+  if (grpc::Status s = wire::CheckCurrentStates(query.current_states, manipulator->manipulator);
+      !s.ok()) {
+    return s;
+  }
+  try {
+    std::shared_ptr<const ObstacleField> obstacles;
+    if (grpc::Status s =
+            ResolveObstacles(query.obstacles, *manipulator, query.outside_occupied, &obstacles);
+        !s.ok()) {
+      return s;
+    }
+    const PathResult path = SearchPath(manipulator->searcher(), query.targets, obstacles.get(),
+                                       query.current_states, ToPathOptions(query, deadline));
+    if (!path.complete) {
+      return wire::MakeError(
+          grpc::StatusCode::DEADLINE_EXCEEDED, wire::ErrorReason::kDeadlineExceeded,
+          fmt::format("path stopped after {} of {} waypoints: the call's deadline passed",
+                      path.waypoints.size(), query.targets.size()));
+    }
+    WritePath(*manipulator, query, path, response);
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, std::string("path failed: ") + e.what());
+  }
+  response->set_wall_time_us(
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  return grpc::Status::OK;
+}
+
+void Engine::WritePath(const LoadedManipulator& manipulator, const PathQuery& query,
+                       const PathResult& path, v1::SolvePathResponse* response) {
+  response->mutable_waypoints()->Reserve(static_cast<int>(path.waypoints.size()));
+  for (size_t k = 0; k < path.waypoints.size(); ++k) {
+    const PathWaypoint& w = path.waypoints[k];
+    v1::SolveResponse* answer = response->add_waypoints();
+    Answer(manipulator, query.targets[k], query.options, w.search, w.previous, false, answer);
+    if (w.transition) wire::SetTransition(*w.transition, answer);
+  }
+  response->set_converged_waypoints(path.converged);
+  response->set_total_switches(path.total_switches);
 }
 
 grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job) {

@@ -21,6 +21,7 @@
 #include "densik/arm_model.h"
 #include "densik/density.h"
 #include "densik/manipulator.h"
+#include "densik/path_search.h"
 #include "densik/reach.h"
 #include "densik/search.h"
 #include "densik/sectors.h"
@@ -36,6 +37,7 @@ namespace densik::server {
 
 using wire::BatchQuery;
 using wire::ObstacleSpec;
+using wire::PathQuery;
 using wire::RequestLimits;
 using wire::SolveQuery;
 
@@ -118,6 +120,12 @@ class Engine {
                      std::chrono::system_clock::time_point deadline =
                          std::chrono::system_clock::time_point::max());
 
+  /// One SolvePath call on the calling thread: every waypoint's answer, or DEADLINE_EXCEEDED
+  /// when the deadline passes before the last one.
+  grpc::Status SolvePath(const v1::SolvePathRequest& request, v1::SolvePathResponse* response,
+                         std::chrono::system_clock::time_point deadline =
+                             std::chrono::system_clock::time_point::max());
+
   /// A validated batch with its obstacles resolved, ready to solve in parallel.
   struct BatchJob {
     const LoadedManipulator* manipulator = nullptr;
@@ -169,6 +177,11 @@ class Engine {
   void SolveWithTransition(const LoadedManipulator& manipulator, const Pose2& target,
                            const ObstacleField* obstacles, const SearchOptions& options,
                            const PresentConfiguration& present, v1::SolveResponse* response);
+  // The options of a path search from a validated query and the call's deadline.
+  static PathOptions ToPathOptions(const PathQuery& query,
+                                   std::chrono::system_clock::time_point deadline);
+  void WritePath(const LoadedManipulator& manipulator, const PathQuery& query,
+                 const PathResult& path, v1::SolvePathResponse* response);
   // Writes a search's answer, its outcome (counted) and its switches.
   void Answer(const LoadedManipulator& manipulator, const Pose2& target,
               const SearchOptions& options, const SearchResult& result,

@@ -133,9 +133,9 @@ class RejectedStream final : public grpc::ServerBidiReactor<v1::SolveRequest, v1
 }  // namespace
 
 const char* ServiceMetrics::MethodName(Method method) {
-  static constexpr const char* kNames[] = {
-      "Solve",          "SolveBatch",       "SolveStream", "PutObstacleMap",
-      "GetManipulator", "ListManipulators", "Ping"};
+  static constexpr const char* kNames[] = {"Solve",          "SolveBatch",     "SolveStream",
+                                           "PutObstacleMap", "GetManipulator", "ListManipulators",
+                                           "Ping",           "SolvePath"};
   return kNames[method];
 }
 
@@ -237,6 +237,17 @@ grpc::ServerUnaryReactor* InverseKinematicsService::Solve(grpc::CallbackServerCo
   }
   return FinishUnary(context, ServiceMetrics::kSolve, start,
                      engine_.Solve(*request, response, context->deadline()));
+}
+
+grpc::ServerUnaryReactor* InverseKinematicsService::SolvePath(grpc::CallbackServerContext* context,
+                                                              const v1::SolvePathRequest* request,
+                                                              v1::SolvePathResponse* response) {
+  const Clock::time_point start = Clock::now();
+  if (grpc::Status s = Admit(ServiceMetrics::kSolvePath, start, *context); !s.ok()) {
+    return FinishRejected(context, s);
+  }
+  return FinishUnary(context, ServiceMetrics::kSolvePath, start,
+                     engine_.SolvePath(*request, response, context->deadline()));
 }
 
 grpc::ServerUnaryReactor* InverseKinematicsService::SolveBatch(grpc::CallbackServerContext* context,

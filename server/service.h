@@ -56,6 +56,7 @@ class ServiceMetrics {
     kGetManipulator,
     kListManipulators,
     kPing,
+    kSolvePath,
     kNumMethods
   };
   static const char* MethodName(Method method);
@@ -118,6 +119,9 @@ class InverseKinematicsService final : public v1::InverseKinematics::CallbackSer
                                        v1::SolveBatchResponse* response) override;
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
       grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* SolvePath(grpc::CallbackServerContext* context,
+                                      const v1::SolvePathRequest* request,
+                                      v1::SolvePathResponse* response) override;
   grpc::ServerUnaryReactor* PutObstacleMap(grpc::CallbackServerContext* context,
                                            const v1::PutObstacleMapRequest* request,
                                            v1::PutObstacleMapResponse* response) override;

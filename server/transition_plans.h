@@ -18,12 +18,14 @@ class TransitionPlans {
  public:
   /// Switch motions one plan may check.
   static constexpr int64_t kMaxMotions = 4096;
+  /// Per plan of a SolvePath, which plans many candidates per waypoint.
+  static constexpr int64_t kPathMaxMotions = 512;
 
   /// `obstacles` nullptr = free space. Plans end by `deadline` at the latest.
   TransitionPlans(const ObstacleField* obstacles, const Manipulator& manipulator,
                   std::span<const int> present, const Pose2& base,
                   std::chrono::steady_clock::time_point deadline)
-      : grid_(obstacles != nullptr ? obstacles->grid() : FreeSpace()),
+      : obstacles_(obstacles),
         manipulator_(manipulator),
         present_(present),
         base_(base),
@@ -43,7 +45,9 @@ class TransitionPlans {
                                          deadline_ - std::chrono::steady_clock::now()));
     }
     last_states_.assign(states.begin(), states.end());
-    last_ = PlanTransition(grid_, manipulator_, present_, states, base_, options);
+    last_ = obstacles_ != nullptr
+                ? PlanTransition(*obstacles_, manipulator_, present_, states, base_, options)
+                : PlanTransition(FreeSpace(), manipulator_, present_, states, base_, options);
     return *last_;
   }
 
@@ -56,7 +60,7 @@ class TransitionPlans {
     return grid;
   }
 
-  const OccupancyGrid& grid_;
+  const ObstacleField* obstacles_;
   const Manipulator& manipulator_;
   std::span<const int> present_;
   Pose2 base_;

@@ -158,16 +158,31 @@ class SwitchMotion {
 
 enum class MotionVerdict { kFree, kCollides, kCut };
 
+// Whether the field's distance map clears the body and every point within `margin` of it (the
+// chords that end at it).
+bool ClearOfObstacles(const ObstacleField& field, const Points& body, double margin) {
+  Eigen::Vector2d lo = body.front(), hi = body.front();
+  for (const Eigen::Vector2d& p : body) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm() + margin;
+  return field.Clear(centre, radius / field.grid().resolution());
+}
+
 // The bodies at every sample of the motion and the chords their points trace from sample to
 // sample; kCut when the deadline passes first.
-MotionVerdict CheckMotion(const OccupancyGrid& grid, const SwitchMotion& motion,
-                          Clock::time_point deadline) {
-  const int intervals = motion.Samples(0.25 * grid.resolution()) + 1;
+MotionVerdict CheckMotion(const OccupancyGrid& grid, const ObstacleField* field,
+                          const SwitchMotion& motion, Clock::time_point deadline) {
+  const double step = 0.25 * grid.resolution();
+  const int intervals = motion.Samples(step) + 1;
   std::vector<Points> previous = motion.Bodies(0.0);
   for (int k = 1; k <= intervals; ++k) {
     if (k % 64 == 0 && Clock::now() > deadline) return MotionVerdict::kCut;
     const std::vector<Points> bodies = motion.Bodies(static_cast<double>(k) / intervals);
     for (size_t m = 0; m < bodies.size(); ++m) {
+      if (field != nullptr && ClearOfObstacles(*field, bodies[m], step)) continue;
       if (k < intervals && BodyCollides(grid, Pose2(), bodies[m])) return MotionVerdict::kCollides;
       // The chord each body point traces to this sample: with the bodies at both samples they
       // bound the strip swept in between (narrower than a cell), up to the arc's bulge beyond
@@ -181,14 +196,16 @@ MotionVerdict CheckMotion(const OccupancyGrid& grid, const SwitchMotion& motion,
   return MotionVerdict::kFree;
 }
 
-bool ConfigurationCollides(const OccupancyGrid& grid, const Manipulator& arm,
-                           std::span<const int> config, const Pose2& base) {
+bool ConfigurationCollides(const OccupancyGrid& grid, const ObstacleField* field,
+                           const Manipulator& arm, std::span<const int> config, const Pose2& base) {
   const std::vector<Pose2> frames = arm.ForwardKinematics(config, base);
   for (int i = 0; i < arm.num_modules(); ++i) {
     const Pose2& proximal = i == 0 ? base : frames[static_cast<size_t>(i - 1)];
-    if (BodyCollides(grid, proximal, StateOf(arm, i, config[static_cast<size_t>(i)]).body)) {
-      return true;
-    }
+    const int state = config[static_cast<size_t>(i)];
+    const bool collides = field != nullptr
+                              ? field->BodyCollides(i, state, proximal)
+                              : BodyCollides(grid, proximal, StateOf(arm, i, state).body);
+    if (collides) return true;
   }
   return false;
 }
@@ -196,9 +213,11 @@ bool ConfigurationCollides(const OccupancyGrid& grid, const Manipulator& arm,
 // The depth-first search over the sets of switched modules.
 class Planner {
  public:
-  Planner(const OccupancyGrid& grid, const Manipulator& arm, std::span<const int> from,
-          std::span<const int> to, const Pose2& base, const TransitionOptions& options)
+  Planner(const OccupancyGrid& grid, const ObstacleField* field, const Manipulator& arm,
+          std::span<const int> from, std::span<const int> to, const Pose2& base,
+          const TransitionOptions& options)
       : grid_(grid),
+        field_(field),
         arm_(arm),
         to_(to.begin(), to.end()),
         base_(base),
@@ -214,8 +233,8 @@ class Planner {
 
   Transition Run() {
     Transition out;
-    if (ConfigurationCollides(grid_, arm_, config_, base_) ||
-        ConfigurationCollides(grid_, arm_, to_, base_)) {
+    if (ConfigurationCollides(grid_, field_, arm_, config_, base_) ||
+        ConfigurationCollides(grid_, field_, arm_, to_, base_)) {
       out.status = TransitionStatus::kNone;
       return out;
     }
@@ -238,10 +257,10 @@ class Planner {
     const int state = to_[static_cast<size_t>(module)];
     std::vector<int> next = config_;
     next[static_cast<size_t>(module)] = state;
-    if (ConfigurationCollides(grid_, arm_, next, base_)) return false;
+    if (ConfigurationCollides(grid_, field_, arm_, next, base_)) return false;
     ++motions_;
     const MotionVerdict verdict =
-        CheckMotion(grid_, SwitchMotion(arm_, config_, module, state, base_), deadline_);
+        CheckMotion(grid_, field_, SwitchMotion(arm_, config_, module, state, base_), deadline_);
     cut_ = cut_ || verdict == MotionVerdict::kCut;
     return verdict == MotionVerdict::kFree;
   }
@@ -274,6 +293,7 @@ class Planner {
   }
 
   const OccupancyGrid& grid_;
+  const ObstacleField* field_;  // nullptr: the grid alone
   const Manipulator& arm_;
   const std::vector<int> to_;
   const Pose2 base_;
@@ -296,7 +316,18 @@ Transition PlanTransition(const OccupancyGrid& grid, const Manipulator& manipula
   if (!manipulator.ValidStates(from) || !manipulator.ValidStates(to)) {
     throw std::invalid_argument("transition: a configuration is not valid for the manipulator");
   }
-  return Planner(grid, manipulator, from, to, base, options).Run();
+  return Planner(grid, nullptr, manipulator, from, to, base, options).Run();
+}
+
+Transition PlanTransition(const ObstacleField& field, const Manipulator& manipulator,
+                          std::span<const int> from, std::span<const int> to, const Pose2& base,
+                          const TransitionOptions& options) {
+  if (!manipulator.ValidStates(from) || !manipulator.ValidStates(to) ||
+      field.num_modules() != manipulator.num_modules()) {
+    throw std::invalid_argument(
+        "transition: a configuration or the field is not valid for the manipulator");
+  }
+  return Planner(field.grid(), &field, manipulator, from, to, base, options).Run();
 }
 
 int SwitchMotionSamples(const Manipulator& manipulator, std::span<const int> config, int module,
@@ -316,7 +347,7 @@ bool SwitchMotionCollides(const OccupancyGrid& grid, const Manipulator& manipula
                           std::span<const int> config, int module, int to_state,
                           const Pose2& base) {
   const SwitchMotion motion(manipulator, config, module, to_state, base);
-  return CheckMotion(grid, motion, Clock::time_point::max()) != MotionVerdict::kFree;
+  return CheckMotion(grid, nullptr, motion, Clock::time_point::max()) != MotionVerdict::kFree;
 }
 
 std::string_view TransitionStatusName(TransitionStatus status) {

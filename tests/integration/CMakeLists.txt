@@ -14,6 +14,7 @@ add_executable(densik_integration_tests
   manipulator_files_test.cc
   fewest_switches_service_test.cc
   transition_service_test.cc
+  solve_path_test.cc
 )
 target_link_libraries(densik_integration_tests PRIVATE
   densik::service densik::proto densik::core densik::io OpenSSL::Crypto GTest::gtest GTest::gtest_main)

@@ -16,6 +16,7 @@ add_executable(densik_core_tests
   search_test.cc
   fewest_switches_test.cc
   transition_test.cc
+  path_search_test.cc
   module_kinds_test.cc
   arm_model_test.cc
   density_memory_test.cc

@@ -295,27 +295,61 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
   return ToSharedFields(request, limits, out);
 }
 
-grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
-                          BatchQuery* out) {
-  out->manipulator = request.manipulator();
-  if (request.targets_size() == 0) {
-    return Invalid("targets", "empty batch; send at least one target");
-  }
-  if (request.targets_size() > limits.max_batch) {
-    return OverLimit("targets",
-                     fmt::format("{} targets exceed the server's batch limit of {} (--max-batch)",
-                                 request.targets_size(), limits.max_batch),
+namespace {
+
+// A list of poses (SolveBatch's targets, SolvePath's waypoints): at least one, at most the
+// batch limit, every one finite.
+grpc::Status ToPoseList(const google::protobuf::RepeatedPtrField<v1::Pose2D>& poses,
+                        const char* field, const char* what, const RequestLimits& limits,
+                        std::vector<Pose2>* out) {
+  if (poses.empty()) return Invalid(field, fmt::format("empty; send at least one {}", what));
+  if (poses.size() > limits.max_batch) {
+    return OverLimit(field,
+                     fmt::format("{} {}s exceed the server's batch limit of {} (--max-batch)",
+                                 poses.size(), what, limits.max_batch),
                      limits.max_batch);
   }
-  out->targets.resize(static_cast<size_t>(request.targets_size()));
-  for (int k = 0; k < request.targets_size(); ++k) {
+  out->resize(static_cast<size_t>(poses.size()));
+  for (int k = 0; k < poses.size(); ++k) {
     if (grpc::Status s = ToPoseNamed(
-            request.targets(k), [k] { return fmt::format("targets[{}]", k); },
-            &out->targets[static_cast<size_t>(k)]);
+            poses[k], [field, k] { return fmt::format("{}[{}]", field, k); },
+            &(*out)[static_cast<size_t>(k)]);
         !s.ok()) {
       return s;
     }
   }
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
+                          BatchQuery* out) {
+  out->manipulator = request.manipulator();
+  if (grpc::Status s = ToPoseList(request.targets(), "targets", "target", limits, &out->targets);
+      !s.ok()) {
+    return s;
+  }
+  return ToSharedFields(request, limits, out);
+}
+
+grpc::Status ToPathQuery(const v1::SolvePathRequest& request, const RequestLimits& limits,
+                         PathQuery* out) {
+  out->manipulator = request.manipulator();
+  if (grpc::Status s =
+          ToPoseList(request.waypoints(), "waypoints", "waypoint", limits, &out->targets);
+      !s.ok()) {
+    return s;
+  }
+  if (request.current_states().empty()) {
+    return Invalid("current_states", "required: the arm's configuration at the start of the path");
+  }
+  if (request.has_candidates() &&
+      (request.candidates() < 1 || request.candidates() > kMaxPathCandidates)) {
+    return Invalid("candidates",
+                   fmt::format("{} is outside 1 to {}", request.candidates(), kMaxPathCandidates));
+  }
+  out->candidates = request.has_candidates() ? request.candidates() : 4;
   return ToSharedFields(request, limits, out);
 }
 

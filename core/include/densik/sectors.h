@@ -90,6 +90,11 @@ class ObstacleField {
   /// distance map without tracing their cells.
   bool BodyCollides(int module, int state, const Pose2& frame) const;
 
+  /// Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding the world
+  /// point `centre`: then nothing within `radius_cells` cells of it collides. False outside the
+  /// grid. One read of a distance map.
+  bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
+
   /// Sample points of one state's sectors in the module's proximal frame (length units).
   struct StatePoints {
     std::vector<Eigen::Vector2d> a, b, c;
@@ -138,8 +143,6 @@ class ObstacleField {
   StateData MakeStateData(const Manipulator& manipulator, int i, const ModuleState& state) const;
   void SetSectorCircles(StateData& data) const;
   void MakeClearance();
-  // Whether no occupied cell lies within `radius_cells` (+ 1) of the cell holding `centre`.
-  bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
   // A world point in the grid's cell units: R(-yaw) (p - origin) / resolution.
   Eigen::Vector2d ToCells(const Eigen::Vector2d& p) const {
     const Eigen::Vector2d d = p - grid_.origin();

@@ -24,6 +24,7 @@
 #include "densik/manipulator.h"
 #include "densik/obstacle_map.h"
 #include "densik/se2.h"
+#include "densik/sectors.h"
 
 namespace densik {
 
@@ -67,6 +68,12 @@ struct Transition {
 /// nowhere is remembered), the tip-side modules tried first.
 /// @throws std::invalid_argument when either configuration is not valid for the manipulator.
 Transition PlanTransition(const OccupancyGrid& grid, const Manipulator& manipulator,
+                          std::span<const int> from, std::span<const int> to, const Pose2& base,
+                          const TransitionOptions& options = {});
+
+/// As above on the field's grid, the same verdicts sooner: bodies far from every occupied
+/// cell are cleared by the field's distance map without tracing their cells.
+Transition PlanTransition(const ObstacleField& field, const Manipulator& manipulator,
                           std::span<const int> from, std::span<const int> to, const Pose2& base,
                           const TransitionOptions& options = {});
 

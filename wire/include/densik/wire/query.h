@@ -53,4 +53,9 @@ struct BatchQuery {
   bool plan_transition = false;
 };
 
+/// A validated SolvePathRequest: the waypoints in `targets`, the start in `current_states`.
+struct PathQuery : BatchQuery {
+  int candidates = 4;
+};
+
 }  // namespace densik::wire

@@ -51,6 +51,14 @@ grpc::Status ToSolveQuery(const v1::SolveRequest& request, const RequestLimits& 
 grpc::Status ToBatchQuery(const v1::SolveBatchRequest& request, const RequestLimits& limits,
                           BatchQuery* out);
 
+/// Most configurations SolvePath keeps per waypoint.
+inline constexpr int kMaxPathCandidates = 16;
+
+/// A SolvePathRequest as core types (waypoints in PathQuery::targets), or INVALID_ARGUMENT /
+/// RESOURCE_EXHAUSTED as ToBatchQuery; current_states is required.
+grpc::Status ToPathQuery(const v1::SolvePathRequest& request, const RequestLimits& limits,
+                         PathQuery* out);
+
 /// The request's current_states against the manipulator it names: one state per module, each
 /// in the module's range (INVALID_ARGUMENT naming "current_states" or "current_states[i]").
 /// Empty is valid (no present configuration).
