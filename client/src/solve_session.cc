@@ -43,13 +43,31 @@ grpc::Status SolveSession::FinishStream() {
 }
 
 bool SolveSession::Send(const Pose2& target) {
-  pending_.push_back(wire::MakeSolveRequest(target, map_, settings_));
+  return SendFilled(wire::MakeSolveRequest(target, map_, settings_));
+}
+
+bool SolveSession::Send(v1::SolveRequest request) {
+  wire::FillObstacles(map_, &request);
+  return SendFilled(std::move(request));
+}
+
+bool SolveSession::SendFilled(v1::SolveRequest request) {
+  pending_.push_back(std::move(request));
   if (broken_ || finished_) return false;
   if (!stream_->Write(pending_.back())) broken_ = true;
   return !broken_;
 }
 
 SolveResult SolveSession::Solve(const Pose2& target) {
+  return SolveFilled(wire::MakeSolveRequest(target, map_, settings_));
+}
+
+SolveResult SolveSession::Solve(v1::SolveRequest request) {
+  wire::FillObstacles(map_, &request);
+  return SolveFilled(std::move(request));
+}
+
+SolveResult SolveSession::SolveFilled(v1::SolveRequest request) {
   if (!pending_.empty()) {
     return SolveResult{grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                                     "SolveSession::Solve: answers are outstanding; Receive them"),
@@ -57,7 +75,7 @@ SolveResult SolveSession::Solve(const Pose2& target) {
                        v1::OUTCOME_UNSPECIFIED,
                        false};
   }
-  Send(target);
+  SendFilled(std::move(request));
   return Receive();
 }
 

@@ -35,9 +35,14 @@ class SolveSession {
 
   /// Sends one target and waits for its answer.
   SolveResult Solve(const Pose2& target);
+  /// Sends a request the caller built (its own current_states, objective or follow) and waits
+  /// for its answer. The session fills in its obstacles (map_id or the inline grid).
+  SolveResult Solve(v1::SolveRequest request);
   /// Sends one target without waiting. @return false when the stream is broken (Receive then
   /// returns its status).
   bool Send(const Pose2& target);
+  /// Send() of a request the caller built; the session fills in its obstacles.
+  bool Send(v1::SolveRequest request);
   /// The answer to the oldest unanswered target (FAILED_PRECONDITION when none is
   /// outstanding).
   SolveResult Receive();
@@ -50,6 +55,9 @@ class SolveSession {
   friend class Client;
   SolveSession(Client& client, ObstacleMap map, SolveSettings settings, Deadline deadline);
   void Open();
+  // Send and Solve of a request whose obstacles are filled in.
+  bool SendFilled(v1::SolveRequest request);
+  SolveResult SolveFilled(v1::SolveRequest request);
   grpc::Status FinishStream();
   // Recovers a stream that ended with MAP_NOT_FOUND as recovery_ says: uploads the map or
   // switches to the inline grid, reopens and resends the unanswered targets.
