@@ -35,7 +35,9 @@ target_link_libraries(densik-cli PRIVATE densik::client densik_client_tools dens
                                          nlohmann_json::nlohmann_json)
 
 add_executable(densik-loadtest loadtest/main.cc loadtest/loops.cc loadtest/measure.cc
-                               loadtest/report.cc loadtest/workload.cc)
+                               loadtest/report.cc loadtest/workload.cc loadtest/path_tally.cc
+                               loadtest/path_follower.cc loadtest/path_streams.cc
+                               loadtest/path_report.cc)
 target_link_libraries(densik-loadtest PRIVATE densik::client densik_client_tools densik_loadstats densik::svg
                                               CLI11::CLI11 nlohmann_json::nlohmann_json
                                               absl::synchronization Threads::Threads)

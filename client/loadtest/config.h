@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace densik::loadtest {
 
@@ -34,6 +35,16 @@ struct Config {
   int bins = 20;
   int rounds = 10;
   bool quiet = false;
+  /// --current: the arm's present states, sent as current_states (with --paths: where every
+  /// path starts).
+  std::vector<int> current;
+  std::string objective = "unspecified";  ///< "unspecified" or "fewest-switches"
+  /// --paths: waypoints CSV path,step,x,y,theta, played in order over SolveStream.
+  std::string paths_file;
+  int64_t max_paths = 0;  ///< 0: every path of the file.
+  /// --follow: the server follows the arm (SolveRequest.follow); without it the load tester
+  /// sends the present states in every request itself.
+  bool follow = false;
 };
 
 }  // namespace densik::loadtest

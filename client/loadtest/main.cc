@@ -10,10 +10,17 @@
 // as users' calls are: a MAP_NOT_FOUND uploads the map, UNAVAILABLE (a server restarting) is
 // retried until the call's deadline. A recovered call counts as OK; the report counts the
 // recoveries. --compare-recovery measures the path without recovery beside it.
+//
+// --paths (with --method stream) plays a controller's paths instead of targets: each path on a
+// stream of its own, the arm moving to every converged answer (path_follower.h), bounded by
+// --requests (waypoints), --duration and --time-limit. The report adds convergence, switches
+// per converged step recounted from the returned states, and the time per waypoint.
 #include <absl/synchronization/mutex.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -36,6 +43,67 @@ using densik::loadtest::Config;
 using densik::loadtest::PhaseResult;
 using densik::loadtest::Workload;
 using nlohmann::json;
+
+// "2,2,1,...": integers separated by commas (the server checks their count and ranges).
+// @throws CLI::ValidationError naming --current
+std::vector<int> ParseStates(const std::string& text) {
+  std::vector<int> states;
+  for (size_t at = 0; at <= text.size();) {
+    const size_t comma = std::min(text.find(',', at), text.size());
+    const std::string state = text.substr(at, comma - at);
+    int value = 0;
+    const auto [end, error] = std::from_chars(state.data(), state.data() + state.size(), value);
+    if (state.empty() || error != std::errc() || end != state.data() + state.size()) {
+      throw CLI::ValidationError(
+          "--current", "'" + state + "' in '" + text + "' is not an integer state (e.g. 2,2,1)");
+    }
+    states.push_back(value);
+    at = comma + 1;
+  }
+  return states;
+}
+
+// The present configuration, the objective and the paths a stream follows.
+void AddPathFlags(CLI::App& app, Config& config) {
+  app.add_option_function<std::string>(
+         "--current", [&config](const std::string& text) { config.current = ParseStates(text); },
+         "the arm's present states, one integer per module, base first (e.g. 2,2,1,...): "
+         "every request's current_states (with --paths: where each path starts)")
+      ->type_name("INT,...");
+  app.add_option("--objective", config.objective,
+                 "fewest-switches: the answer that changes the fewest modules from the present "
+                 "states (needs --current or --paths)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"unspecified", "fewest-switches"}));
+  auto* paths = app.add_option("--paths", config.paths_file,
+                               "with --method stream: play the paths of this CSV "
+                               "(path,step,x,y,theta), stream c taking paths c, c + N, ...")
+                    ->check(CLI::ExistingFile);
+  app.add_option("--max-paths", config.max_paths, "the first N paths of --paths only")
+      ->check(CLI::PositiveNumber)
+      ->needs(paths);
+  app.add_flag("--follow", config.follow,
+               "with --paths: the server follows the arm (SolveRequest.follow); without it every "
+               "request names the present states itself")
+      ->needs(paths);
+}
+
+// The combinations the flags alone cannot express. @throws CLI::ValidationError
+void CheckFlags(const Config& config) {
+  const bool paths = !config.paths_file.empty();
+  if (!paths && config.requests == 0 && config.duration_s == 0) {
+    throw CLI::ValidationError("--requests or --duration", "one of them is required");
+  }
+  if (paths && config.method != "stream") {
+    throw CLI::ValidationError("--paths", "needs --method stream");
+  }
+  if (paths && (config.rate > 0 || config.compare_ping)) {
+    throw CLI::ValidationError("--paths", "plays a closed loop alone: no --rate, --compare-ping");
+  }
+  if (config.objective == "fewest-switches" && !paths && config.current.empty()) {
+    throw CLI::ValidationError("--objective fewest-switches", "needs --current or --paths");
+  }
+}
 
 void AddFlags(CLI::App& app, Config& config) {
   app.add_option("--server", config.server, "gRPC target")->capture_default_str();
@@ -117,6 +185,7 @@ void AddFlags(CLI::App& app, Config& config) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", config.quiet, "no progress line");
+  AddPathFlags(app, config);
 }
 
 // Exit codes: 1 a local file, 2 usage, 3 no server, 4 failed calls.
@@ -155,6 +224,15 @@ void SetUpWorkload(const Config& config, const densik::tools::TlsFlags& tls, Wor
   w.timeout = std::chrono::duration<double>(config.timeout_s);
   w.settings.avoidance = densik::wire::AvoidanceFromName(config.avoidance);
   w.settings.preset = densik::wire::SearchPresetFromName(config.preset);
+  w.settings.current_states = config.current;
+  if (config.objective == "fewest-switches")
+    w.settings.objective = densik::v1::OBJECTIVE_FEWEST_SWITCHES;
+  if (!config.paths_file.empty()) {
+    w.paths = densik::LoadPathsCsv(config.paths_file);
+    if (config.max_paths > 0 && w.paths.size() > static_cast<size_t>(config.max_paths)) {
+      w.paths.resize(static_cast<size_t>(config.max_paths));
+    }
+  }
   grid = LoadGrid(config);
   w.targets = config.targets_file.empty() ? densik::tools::PaperTargets()
                                           : densik::LoadTargetsCsv(config.targets_file);
@@ -223,6 +301,12 @@ json RunJson(const Config& config, const Workload& w, bool has_map, const PhaseR
   out["warmup"] = config.warmup;
   if (ping || other.unrecovered) out["rounds"] = config.rounds;
   if (config.method == "batch") out["batch_size"] = config.batch_size;
+  out["objective"] = config.objective;
+  if (!config.current.empty()) out["current"] = config.current;
+  if (!config.paths_file.empty()) {
+    out["paths_file"] = config.paths_file;
+    out["follow"] = config.follow;
+  }
   if (has_map) {
     out["map_id"] = w.map.id();
     out["map_transfer"] = w.map.transfer() == densik::MapTransfer::kById ? "map_id" : "inline";
@@ -254,6 +338,7 @@ int Run(const Config& config, const densik::tools::TlsFlags& tls) {
     return Fail(1, e.what());
   }
   if (w.targets.empty()) return Fail(1, "no target (all lie in occupied cells?)");
+  if (!config.paths_file.empty() && w.paths.empty()) return Fail(1, "no path in --paths");
   w.BuildRequests(config.method);
   if (const int code = PrepareServer(config, w, grid.has_value()); code != 0) return code;
 
@@ -312,9 +397,7 @@ int main(int argc, char** argv) {
   densik::tools::AddTlsFlags(app, tls);
   try {
     app.parse(argc, argv);
-    if (config.requests == 0 && config.duration_s == 0) {
-      throw CLI::ValidationError("--requests or --duration", "one of them is required");
-    }
+    CheckFlags(config);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "path_streams.h"
+
 namespace densik::loadtest {
 
 // Runs one slice of a phase into `recorder`: at most `count` calls, none started after
@@ -13,7 +15,9 @@ double RunSlice(const std::string& method, const Workload& w, const Config& conf
   const Clock::time_point start = Clock::now();
   const Limits limits{count, start + std::chrono::duration_cast<Clock::duration>(
                                          std::chrono::duration<double>(seconds))};
-  if (method == "stream") {
+  if (method == "stream" && !w.paths.empty()) {
+    RunPathStreams(w, config, limits, recorder);
+  } else if (method == "stream") {
     RunStream(w, config, limits, config.rate > 0, recorder);
   } else if (config.rate > 0) {
     RunOpenLoop(MakeIssuer(method, w), limits, config.rate, config.concurrency, recorder);

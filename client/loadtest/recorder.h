@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "densik/client.h"
+#include "path_tally.h"
 #include "stats.h"
 
 namespace densik::loadtest {
@@ -39,6 +41,7 @@ struct PhaseResult {
   int64_t targets = 0;                 // solved targets (SolveBatch: count * batch size)
   double targets_per_s = 0;
   Recoveries recoveries;
+  std::optional<PathReport> paths;  // --paths: the paths' figures (mismatches count as errors)
 };
 
 // Collects latencies and status codes from any thread.
@@ -65,6 +68,8 @@ class Recorder {
   }
   int64_t completed() const { return completed_.load(std::memory_order_relaxed); }
   int64_t errors() const { return errors_.load(std::memory_order_relaxed); }
+  /// What the waypoints of --paths did (used by RunPathStreams only).
+  PathTally& paths() { return paths_; }
 
   PhaseResult Finish(const std::string& method, double duration_s, int bins) {
     std::lock_guard lock(mutex_);
@@ -81,6 +86,10 @@ class Recorder {
     r.histogram = loadtest::Histogram(latencies_, bins);
     r.curve = PercentileCurve(latencies_);
     r.recoveries = recoveries_;
+    if (paths_.used()) {
+      r.paths = paths_.Finish();
+      r.errors += r.paths->switch_mismatches;
+    }
     return r;
   }
 
@@ -90,6 +99,7 @@ class Recorder {
   std::vector<double> latencies_;
   double server_us_ = 0;
   Recoveries recoveries_;
+  PathTally paths_;
   std::atomic<int64_t> completed_{0};
   std::atomic<int64_t> errors_{0};
 };

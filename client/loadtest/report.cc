@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "densik/viz/latency_plot.h"
+#include "path_report.h"
 
 namespace densik::loadtest {
 
@@ -40,6 +41,7 @@ json PhaseJson(const PhaseResult& r) {
                          {"map_inline", r.recoveries.map_inline},
                          {"retries", r.recoveries.retries}};
   }
+  if (r.paths) out["paths"] = PathJson(*r.paths);
   return out;
 }
 
@@ -65,6 +67,7 @@ void PrintPhase(const PhaseResult& r, const std::string& title) {
         static_cast<long long>(rec.calls), static_cast<long long>(rec.map_uploads),
         static_cast<long long>(rec.map_inline), static_cast<long long>(rec.retries));
   }
+  if (r.paths) PrintPaths(*r.paths);
   std::printf("  Histogram (us, upper edge):\n");
   size_t peak = 1;
   for (const HistogramBin& b : r.histogram) peak = std::max(peak, b.count);

@@ -32,6 +32,8 @@ struct Workload {
   std::shared_ptr<const densik::ObstacleMap> shared_map;
   densik::SolveSettings settings;
   std::vector<densik::Pose2> targets;
+  /// --paths: the waypoints of each path, in order (SolveStream plays them instead of targets).
+  std::vector<std::vector<densik::Pose2>> paths;
   int batch_size = 1000;
   std::chrono::duration<double> timeout{10};
 
