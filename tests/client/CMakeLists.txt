@@ -31,7 +31,7 @@ gtest_discover_tests(densik_client_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LA
 
 # Against in-process servers on 127.0.0.1 ephemeral ports. Each test starts its own servers,
 # so they run one at a time (the machine has two cores).
-add_executable(densik_client_tests client_test.cc tools_test.cc)
+add_executable(densik_client_tests client_test.cc tools_test.cc loadtest_paths_test.cc)
 target_link_libraries(densik_client_tests PRIVATE densik::client densik::service
                       densik_client_tools densik_map_corpus_testlib PNG::PNG
                       nlohmann_json::nlohmann_json GTest::gtest

@@ -101,6 +101,39 @@ TEST(LoadtestUsage, RequestsOrDurationRequired) {
   EXPECT_EQ(RunCommand(kLoadtest + " --method frob --requests 5 2>/dev/null").exit_code, 2);
 }
 
+// --current must be integers, --objective fewest-switches needs present states, --paths a
+// stream: usage errors (exit 2) naming the flag, before any server is dialled (127.0.0.1:1
+// would exit 3).
+TEST(LoadtestUsage, CurrentObjectiveAndPathsAreChecked) {
+  const std::string paths = std::string(DENSIK_TEST_DATA_DIR) + "/bench/paths.csv";
+  for (const char* current : {"1,x,2", "1,2.5", "1,,2", "-", "a"}) {
+    SCOPED_TRACE(current);
+    const auto r = RunCommand(kLoadtest +
+                              " --server 127.0.0.1:1 --method solve --requests 5 "
+                              "--current " +
+                              current + " 2>&1");
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_NE(r.out.find("--current"), std::string::npos) << r.out;
+  }
+  for (const std::string& args :
+       {std::string("--method solve --requests 5 --objective fewest-switches"),
+        std::string("--method solve --requests 5 --objective fewest"),
+        "--method solve --paths " + paths, std::string("--method stream --requests 5 --follow"),
+        "--method stream --paths " + paths + " --rate 100",
+        "--method stream --paths " + paths + " --max-paths 0"}) {
+    SCOPED_TRACE(args);
+    EXPECT_EQ(RunCommand(kLoadtest + " --server 127.0.0.1:1 " + args + " 2>/dev/null").exit_code,
+              2);
+  }
+  // Well-formed: the flags pass and the missing server is what fails.
+  EXPECT_EQ(RunCommand(kLoadtest +
+                       " --server 127.0.0.1:1 --timeout 1 --quiet --method stream "
+                       "--paths " +
+                       paths + " --follow --current 0,-1 2>/dev/null")
+                .exit_code,
+            3);
+}
+
 TEST(LoadtestUsage, UnreachableServerFailsClearly) {
   EXPECT_EQ(
       RunCommand(kLoadtest + " --server 127.0.0.1:1 --method ping --requests 5 --quiet --timeout 1 "
