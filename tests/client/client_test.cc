@@ -271,6 +271,33 @@ TEST_F(ClientTest, SessionAnswersInOrderAndRecoversTheMap) {
   EXPECT_TRUE(session->Close().ok());
 }
 
+// A request the caller built goes out with the session's map (uploaded when missing), and its
+// follow makes the stream count the next answer's switches from the last converged one.
+TEST_F(ClientTest, SessionSendsTheCallersRequestsWithItsMap) {
+  const ObstacleMap map(tools::CircleFieldGrid(12, 1002));
+  auto session = client_.OpenSession(map);
+  const Pose2 a(4.0, 6.0, 0.0), b(4.1, 6.0, 0.0);
+  v1::SolveRequest request = MakeSolveRequest(a, ObstacleMap{}, SolveSettings{});
+  request.set_follow(true);
+  const SolveResult first = session->Solve(request);
+  ExpectConsistent(first, a);
+  EXPECT_TRUE(first.map_uploaded);
+  EXPECT_EQ(first.solution.states, client_.Solve(a, map).solution.states);
+  EXPECT_FALSE(first.switches.has_value());
+  ASSERT_TRUE(first.solution.converged);
+  request = MakeSolveRequest(b, ObstacleMap{}, SolveSettings{});
+  request.mutable_options()->set_objective(v1::OBJECTIVE_FEWEST_SWITCHES);
+  const SolveResult second = session->Solve(request);
+  ExpectConsistent(second, b);
+  ASSERT_TRUE(second.switches.has_value());
+  int differ = 0;
+  for (size_t i = 0; i < second.solution.states.size(); ++i) {
+    differ += second.solution.states[i] != first.solution.states[i];
+  }
+  EXPECT_EQ(*second.switches, differ);
+  EXPECT_TRUE(session->Close().ok());
+}
+
 TEST_F(ClientTest, SessionEndsWithTheFirstInvalidRequest) {
   SolveSettings bad;
   bad.tolerance = -1;
