@@ -126,6 +126,28 @@ BatchResult Client::SolveBatch(std::span<const Pose2> targets, const ObstacleMap
   return result;
 }
 
+PathAnswer Client::SolvePath(std::span<const Pose2> waypoints, const ObstacleMap& map,
+                             const SolveSettings& settings, std::optional<int> candidates,
+                             std::optional<Deadline> deadline) {
+  const Deadline d = Resolve(deadline);
+  v1::SolvePathRequest request = MakeSolvePathRequest(waypoints, map, settings, candidates);
+  v1::SolvePathResponse response;
+  bool uploaded = false;
+  grpc::Status status = CallWithMap(
+      map, request, &response, &uploaded,
+      [&](const v1::SolvePathRequest& r, v1::SolvePathResponse* out) {
+        return CallUntilDeadline(options_.retry, d, [&] {
+          out->Clear();
+          auto context = NewContext(d);
+          return stub_->SolvePath(context.get(), r, out);
+        });
+      },
+      [&] { return Upload(*upload_stub_, map, d).status; });
+  PathAnswer result = ToPathAnswer(std::move(status), response);
+  result.map_uploaded = uploaded;
+  return result;
+}
+
 BatchResult Client::SolveBatch(const v1::SolveBatchRequest& request,
                                std::optional<Deadline> deadline) {
   const Deadline d = Resolve(deadline);

@@ -16,6 +16,10 @@ SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response
   out.search_nodes = response.search_nodes();
   if (response.has_switches()) out.switches = response.switches();
   out.switches_minimal = response.switches_minimal();
+  out.transition_status = response.transition_status();
+  for (const v1::Switch& s : response.transition()) {
+    out.transition.push_back({s.module(), s.from_state(), s.to_state()});
+  }
   return out;
 }
 
@@ -27,6 +31,20 @@ BatchResult ToBatchResult(grpc::Status status, const v1::SolveBatchResponse& res
   for (const v1::SolveResponse& r : response.results()) {
     out.results.push_back(ToSolveResult(grpc::Status::OK, r));
   }
+  out.server_wall_time_us = response.wall_time_us();
+  return out;
+}
+
+PathAnswer ToPathAnswer(grpc::Status status, const v1::SolvePathResponse& response) {
+  PathAnswer out;
+  out.status = std::move(status);
+  if (!out.status.ok()) return out;
+  out.waypoints.reserve(static_cast<size_t>(response.waypoints_size()));
+  for (const v1::SolveResponse& r : response.waypoints()) {
+    out.waypoints.push_back(ToSolveResult(grpc::Status::OK, r));
+  }
+  out.converged_waypoints = response.converged_waypoints();
+  out.total_switches = response.total_switches();
   out.server_wall_time_us = response.wall_time_us();
   return out;
 }

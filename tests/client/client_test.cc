@@ -134,6 +134,52 @@ TEST_F(ClientTest, MapByIdIsUploadedOnNotFoundThenUsedById) {
   EXPECT_EQ(inline_grid.solution.collision_free, first.solution.collision_free);
 }
 
+// A path by map id: uploaded once on NOT_FOUND; every waypoint's answer consistent, its
+// switches recounted from the arm's configuration before it, and the planned transitions
+// take that configuration to the answer.
+TEST_F(ClientTest, SolvePathRecoversTheMapAndCountsSwitchesFromStepToStep) {
+  const ObstacleMap map = BenchMap();
+  std::vector<Pose2> path;
+  for (int k = 0; k < 12; ++k) path.emplace_back(10.0 + 0.1 * k, 3.0 + 0.05 * k, 0.5);
+  SolveSettings settings;
+  settings.preset = v1::SEARCH_PRESET_BALANCED;
+  // The arm starts at the answer for the first waypoint (by inline grid: the map stays unsent).
+  const SolveResult start =
+      client_.Solve(path[0], map.WithTransfer(MapTransfer::kInline), settings);
+  ASSERT_TRUE(start.solution.converged);
+  settings.current_states = start.solution.states;
+  settings.plan_transition = true;
+  const PathAnswer answer = client_.SolvePath(path, map, settings, 3);
+  ASSERT_TRUE(answer.ok()) << answer.status.error_message();
+  EXPECT_TRUE(answer.map_uploaded);
+  ASSERT_EQ(answer.waypoints.size(), path.size());
+  std::vector<int> arm = settings.current_states;
+  int total = 0, moved = 0;
+  for (size_t k = 0; k < path.size(); ++k) {
+    const SolveResult& w = answer.waypoints[k];
+    ExpectConsistent(w, path[k]);
+    int switches = 0;
+    for (size_t m = 0; m < arm.size(); ++m) switches += arm[m] != w.solution.states[m];
+    ASSERT_TRUE(w.switches.has_value());
+    EXPECT_EQ(*w.switches, switches);
+    if (!w.solution.converged || w.transition_status != v1::TRANSITION_SAFE) continue;
+    std::vector<int> config = arm;
+    for (const Switch& s : w.transition) config[static_cast<size_t>(s.module)] = s.to_state;
+    EXPECT_EQ(config, w.solution.states);
+    ++moved;
+    total += switches;
+    arm = w.solution.states;
+  }
+  EXPECT_EQ(answer.converged_waypoints, moved);
+  EXPECT_EQ(answer.total_switches, total);
+  EXPECT_GT(moved, 6);
+  // Without a start the server refuses the path, naming the field.
+  settings.current_states.clear();
+  const PathAnswer refused = client_.SolvePath(path, map, settings);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.status.error_message().find("current_states"), std::string::npos);
+}
+
 // Next to the controller: the server on a Unix domain socket, dialled as unix:PATH, answers as
 // it does over TCP.
 TEST(UnixSocketTest, AServerOnAUnixSocketAnswersAsOverTcp) {

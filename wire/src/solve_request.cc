@@ -29,12 +29,31 @@ void FillOptions(const SolveSettings& settings, v1::SolveOptions* out) {
   if (settings.node_budget) out->set_node_budget(*settings.node_budget);
   if (settings.time_budget_ms) out->set_time_budget_ms(*settings.time_budget_ms);
   out->set_objective(settings.objective);
+  out->set_plan_transition(settings.plan_transition);
 }
 
 void FillObstacles(const ObstacleMap& map, v1::SolveRequest* request) { FillMap(map, request); }
 
 void FillObstacles(const ObstacleMap& map, v1::SolveBatchRequest* request) {
   FillMap(map, request);
+}
+
+void FillObstacles(const ObstacleMap& map, v1::SolvePathRequest* request) { FillMap(map, request); }
+
+v1::SolvePathRequest MakeSolvePathRequest(std::span<const Pose2> waypoints, const ObstacleMap& map,
+                                          const SolveSettings& settings,
+                                          std::optional<int> candidates) {
+  v1::SolvePathRequest request;
+  request.set_manipulator(settings.manipulator);
+  request.mutable_waypoints()->Reserve(static_cast<int>(waypoints.size()));
+  for (const Pose2& waypoint : waypoints) ToWire(waypoint, request.add_waypoints());
+  FillObstacles(map, &request);
+  FillOptions(settings, request.mutable_options());
+  if (settings.base) ToWire(*settings.base, request.mutable_base());
+  request.mutable_current_states()->Add(settings.current_states.begin(),
+                                        settings.current_states.end());
+  if (candidates) request.set_candidates(*candidates);
+  return request;
 }
 
 v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,

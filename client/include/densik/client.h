@@ -82,6 +82,14 @@ class Client {
   BatchResult SolveBatch(const v1::SolveBatchRequest& request,
                          std::optional<Deadline> deadline = std::nullopt);
 
+  /// A controller's path from settings.current_states (required) through the waypoints: the
+  /// configurations with the fewest switches in all (SolvePath); map recovery as Solve.
+  /// @param candidates configurations kept per waypoint (1 to 16); unset = the server's.
+  PathAnswer SolvePath(std::span<const Pose2> waypoints, const ObstacleMap& map = {},
+                       const SolveSettings& settings = {},
+                       std::optional<int> candidates = std::nullopt,
+                       std::optional<Deadline> deadline = std::nullopt);
+
   /// Registers a grid. @pre !map.free_space().
   PutMapResult PutObstacleMap(const ObstacleMap& map,
                               std::optional<Deadline> deadline = std::nullopt);

@@ -14,6 +14,7 @@
 #include "densik/obstacle_map.h"
 #include "densik/se2.h"
 #include "densik/solver.h"
+#include "densik/transition.h"
 #include "densik/v1/inverse_kinematics.pb.h"
 #include "densik/wire/enums.h"
 #include "densik/wire/geometry.h"
@@ -58,6 +59,10 @@ struct SolveResult {
   std::optional<int> switches = std::nullopt;
   /// The fewest-switches search proved that no converged configuration changes fewer.
   bool switches_minimal = false;
+  /// SolveSettings::plan_transition: what the planner established, and (TRANSITION_SAFE) the
+  /// switches in order.
+  v1::TransitionStatus transition_status = v1::TRANSITION_STATUS_UNSPECIFIED;
+  std::vector<Switch> transition = {};
   bool ok() const { return status.ok(); }
 };
 
@@ -65,6 +70,18 @@ struct SolveResult {
 struct BatchResult {
   grpc::Status status;
   std::vector<SolveResult> results;
+  double server_wall_time_us = 0.0;
+  bool map_uploaded = false;
+  bool ok() const { return status.ok(); }
+};
+
+/// The answer to a SolvePath: one result per waypoint, in order, each with its switches (and
+/// transition) from the arm's configuration before it.
+struct PathAnswer {
+  grpc::Status status;
+  std::vector<SolveResult> waypoints;
+  int converged_waypoints = 0;  ///< Waypoints the arm moves to.
+  int total_switches = 0;
   double server_wall_time_us = 0.0;
   bool map_uploaded = false;
   bool ok() const { return status.ok(); }
@@ -101,10 +118,12 @@ struct HealthResult {
 SolveResult ToSolveResult(grpc::Status status, const v1::SolveResponse& response);
 /// One SolveResult per answer of an OK batch.
 BatchResult ToBatchResult(grpc::Status status, const v1::SolveBatchResponse& response);
+PathAnswer ToPathAnswer(grpc::Status status, const v1::SolvePathResponse& response);
 
 /// A proto request for a target, map and settings (map_id or inline grid by the map's
 /// transfer).
 using wire::MakeSolveBatchRequest;
+using wire::MakeSolvePathRequest;
 using wire::MakeSolveRequest;
 /// A wire grid from a core grid.
 inline v1::OccupancyGrid ToProtoGrid(const OccupancyGrid& grid) { return wire::ToWire(grid); }

@@ -1,6 +1,7 @@
 // The requests a client builds from a target (or targets), an obstacle map and its settings.
 #pragma once
 
+#include <optional>
 #include <span>
 
 #include "densik/se2.h"
@@ -16,6 +17,12 @@ v1::SolveRequest MakeSolveRequest(const Pose2& target, const ObstacleMap& map,
 v1::SolveBatchRequest MakeSolveBatchRequest(std::span<const Pose2> targets, const ObstacleMap& map,
                                             const SolveSettings& settings);
 
+/// A path from settings.current_states (the start) through the waypoints; `candidates` unset =
+/// the server's default.
+v1::SolvePathRequest MakeSolvePathRequest(std::span<const Pose2> waypoints, const ObstacleMap& map,
+                                          const SolveSettings& settings,
+                                          std::optional<int> candidates = std::nullopt);
+
 /// The settings as request options.
 void FillOptions(const SolveSettings& settings, v1::SolveOptions* out);
 
@@ -23,5 +30,6 @@ void FillOptions(const SolveSettings& settings, v1::SolveOptions* out);
 /// transfer.
 void FillObstacles(const ObstacleMap& map, v1::SolveRequest* request);
 void FillObstacles(const ObstacleMap& map, v1::SolveBatchRequest* request);
+void FillObstacles(const ObstacleMap& map, v1::SolvePathRequest* request);
 
 }  // namespace densik::wire

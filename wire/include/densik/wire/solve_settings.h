@@ -38,6 +38,8 @@ struct SolveSettings {
   /// OBJECTIVE_FEWEST_SWITCHES: the converged configuration that changes the fewest modules
   /// from current_states (which it needs).
   v1::Objective objective = v1::OBJECTIVE_UNSPECIFIED;
+  /// Plan a safe order of switches from current_states (which it needs) to each answer.
+  bool plan_transition = false;
 };
 
 }  // namespace densik::wire
