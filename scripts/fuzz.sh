@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 
 SECONDS_PER_TARGET=${1:-300}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build/fuzz}
-TARGETS=${FUZZ_TARGETS:-"solve solve_batch put_obstacle_map map_io density_cache manipulator_file"}
+TARGETS=${FUZZ_TARGETS:-"solve solve_batch solve_path put_obstacle_map map_io density_cache manipulator_file"}
 JOBS=${JOBS:-$(nproc)}
 CXX_FOR_FUZZ=${FUZZ_CXX:-clang++}
 

@@ -2,7 +2,7 @@
 #   densik_fuzz_replay_<target>: a plain executable (replay_main.cc) that the regular and the
 #       sanitizer builds run as a ctest over the seed corpus and the regression inputs;
 #   fuzz_<target>: with DENSIK_FUZZ=ON (clang), linked with libFuzzer (scripts/fuzz.sh).
-set(DENSIK_FUZZ_TARGETS solve solve_batch put_obstacle_map map_io density_cache
+set(DENSIK_FUZZ_TARGETS solve solve_batch solve_path put_obstacle_map map_io density_cache
     manipulator_file)
 set(DENSIK_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -131,6 +131,33 @@ void BatchSeeds() {
   Write(t, "bad_map_id_not_registered", bad.SerializeAsString());
 }
 
+void PathSeeds() {
+  const std::string t = "solve_path";
+  v1::SolvePathRequest r;
+  r.set_manipulator("paper-6");
+  for (int k = 0; k < 8; ++k) SetPose(r.add_waypoints(), 3.0 + 0.1 * k, 1.0 + 0.05 * k, 0.3);
+  for (int k = 0; k < 6; ++k) r.add_current_states(2);
+  Write(t, "free_space", r.SerializeAsString());
+  v1::SolvePathRequest grid = r;
+  *grid.mutable_grid() = ToWire(SmallGrid());
+  grid.mutable_options()->set_preset(v1::SEARCH_PRESET_BALANCED);
+  grid.mutable_options()->set_plan_transition(true);
+  grid.set_candidates(3);
+  Write(t, "grid_transitions", grid.SerializeAsString());
+  v1::SolvePathRequest bad = r;
+  bad.clear_current_states();
+  Write(t, "bad_no_start", bad.SerializeAsString());
+  bad = r;
+  bad.set_candidates(0);
+  Write(t, "bad_candidates", bad.SerializeAsString());
+  bad = r;
+  bad.add_current_states(7);
+  Write(t, "bad_start_length", bad.SerializeAsString());
+  bad = r;
+  while (bad.waypoints_size() <= 64) SetPose(bad.add_waypoints(), 1, 1, 1);
+  Write(t, "bad_over_batch_limit", bad.SerializeAsString());
+}
+
 void PutSeeds() {
   const std::string t = "put_obstacle_map";
   v1::PutObstacleMapRequest r;
@@ -238,6 +265,7 @@ int main(int argc, char** argv) {
   root = argv[1];
   SolveSeeds();
   BatchSeeds();
+  PathSeeds();
   PutSeeds();
   MapIoSeeds();
   CacheSeeds();
