@@ -46,6 +46,8 @@ struct SimOptions {
   uint64_t seed = 1000;
   std::string variants = "NONE,A,AB,ABC";
   double time_budget_ms = 0.0;
+  bool transitions = false;
+  int path_candidates = 4;
   int64_t ordered_nodes = -1;
   double reach_cell = densik::ReachTableOptions{}.cell_size;
   int modules = 17;
@@ -90,6 +92,12 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--svg", o.svg_file, "draw sample configurations over the first map (SVG)");
   app.add_option("--plot", o.plot_file,
                  "plot convergence against time per query for every variant (SVG)");
+  app.add_flag("--transitions", o.transitions,
+               "with --paths: also plan every converged step's switches (safe reconfiguration), "
+               "and run SolvePath's search with transitions");
+  app.add_option("--path-candidates", o.path_candidates,
+                 "with --paths: configurations SolvePath's search keeps per waypoint")
+      ->check(CLI::Range(1, 16));
   app.add_option("--paths", o.paths_file,
                  "instead of Table 1: solve the target paths of this CSV (path,step,x,y,theta) "
                  "in turn, each preset independently and with the fewest-switches objective; "
@@ -304,9 +312,24 @@ int RunPaths(const SimOptions& o, const std::vector<Workload>& workloads) {
     for (bool fewest : {false, true}) {
       reports.push_back(densik::sim::RunPaths(experiment.searcher(), paths, experiment.fields(),
                                               preset, fewest, budget));
+      if (o.transitions) {
+        reports.push_back(densik::sim::RunPaths(experiment.searcher(), paths, experiment.fields(),
+                                                preset, fewest, budget, true));
+      }
     }
   }
   densik::sim::PrintPathReports(reports, paths.size(), workloads.size());
+  std::vector<densik::sim::PathReport> whole;
+  for (densik::SearchPreset preset :
+       {densik::SearchPreset::kFast, densik::SearchPreset::kBalanced}) {
+    for (bool plan : {false, true}) {
+      if (plan && !o.transitions) continue;
+      whole.push_back(densik::sim::RunWholePaths(experiment.searcher(), paths, experiment.fields(),
+                                                 preset, o.path_candidates, budget, plan));
+    }
+  }
+  densik::sim::PrintWholePathReports(whole);
+  reports.insert(reports.end(), whole.begin(), whole.end());
   if (!o.json_file.empty() &&
       !WriteFile(o.json_file, densik::sim::PathReportsJson(reports).dump(2) + "\n")) {
     return 1;

@@ -27,16 +27,30 @@ struct PathReport {
   int zero_switch_steps = 0;
   /// Fewest-switches steps whose minimum was proved.
   int minimal_steps = 0;
+  /// With transitions: converged steps whose switches have a safe order (PlanTransition).
+  int safe_transitions = 0;
   double median_us = 0.0;
   double p99_us = 0.0;
   double max_us = 0.0;
 };
 
 /// Solves every path with `preset`, independently (fewest_switches false) or with the
-/// fewest-switches objective. Path k runs over fields[k % fields.size()].
+/// fewest-switches objective. Path k runs over fields[k % fields.size()]. With `transitions`
+/// every converged step's switches are planned (the fewest-switches search then prefers
+/// answers with a safe order, as the server's plan_transition does); the time includes it.
 PathReport RunPaths(const Searcher& searcher, const std::vector<std::vector<Pose2>>& paths,
                     const std::vector<const ObstacleField*>& fields, SearchPreset preset,
-                    bool fewest_switches, std::chrono::nanoseconds time_budget);
+                    bool fewest_switches, std::chrono::nanoseconds time_budget,
+                    bool transitions = false);
+
+/// SolvePath's search (SearchPath) over every path from the preset's answer to its first
+/// waypoint: the report's times are per path, not per waypoint.
+PathReport RunWholePaths(const Searcher& searcher, const std::vector<std::vector<Pose2>>& paths,
+                         const std::vector<const ObstacleField*>& fields, SearchPreset preset,
+                         int candidates, std::chrono::nanoseconds time_budget, bool transitions);
+
+/// The SolvePath reports as a table on stdout.
+void PrintWholePathReports(const std::vector<PathReport>& reports);
 
 /// The report as a table on stdout.
 void PrintPathReports(const std::vector<PathReport>& reports, size_t paths, size_t maps);
