@@ -15,6 +15,7 @@
 #include "densik/search.h"
 #include "densik/sectors.h"
 #include "densik/solver.h"
+#include "densik/transition.h"
 
 namespace {
 
@@ -135,6 +136,36 @@ BENCHMARK(BM_Search)
     ->Arg(static_cast<int>(densik::SearchPreset::kBalanced))
     ->Arg(static_cast<int>(densik::SearchPreset::kExact))
     ->Unit(benchmark::kMicrosecond);
+
+// Transition plans between consecutive collision-free greedy answers on map_1000 (far apart:
+// about 7 of 17 modules differ), on the grid alone (0) and with the field's distance map (1).
+void BM_PlanTransition(benchmark::State& state) {
+  const Fixture& f = Shared();
+  static const std::vector<std::vector<int>> configs = [&f] {
+    std::vector<std::vector<int>> out;
+    for (size_t i = 0; i < f.targets.size() && out.size() < 200; ++i) {
+      const densik::Solution s = f.solver.Solve(f.targets[i], &f.field, {});
+      if (s.collision_free) out.push_back(s.states);
+    }
+    return out;
+  }();
+  densik::TransitionOptions options;
+  options.max_motions = 512;
+  const bool with_field = state.range(0) == 1;
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& from = configs[i];
+    const auto& to = configs[(i + 1) % configs.size()];
+    benchmark::DoNotOptimize(
+        with_field
+            ? densik::PlanTransition(f.field, f.manipulator, from, to, densik::Pose2(), options)
+            : densik::PlanTransition(f.field.grid(), f.manipulator, from, to, densik::Pose2(),
+                                     options));
+    i = (i + 1) % configs.size();
+  }
+  state.SetLabel(with_field ? "field" : "grid");
+}
+BENCHMARK(BM_PlanTransition)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ReachTableBuild(benchmark::State& state) {
   const Fixture& f = Shared();

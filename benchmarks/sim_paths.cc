@@ -20,6 +20,14 @@ double NearestRank(std::vector<double> values, double p) {
   return values[std::min(values.size(), std::max<size_t>(rank, 1)) - 1];
 }
 
+// A plan's bounds as the server's: 4,096 motions, within the query's time budget.
+TransitionOptions PlanOptions(const SearchOptions& options) {
+  TransitionOptions t;
+  t.max_motions = 4096;
+  t.time_budget = options.time_budget;
+  return t;
+}
+
 struct Answer {
   std::vector<int> states;
   bool converged = false;
@@ -34,7 +42,7 @@ Answer SolveWaypoint(const Searcher& searcher, const Pose2& target, const Obstac
     if (transitions && field != nullptr) {
       safe = [&](std::span<const int> s) {
         return PlanTransition(*field, searcher.solver().manipulator(), *present, s,
-                              searcher.solver().manipulator().base())
+                              searcher.solver().manipulator().base(), PlanOptions(options))
                    .status == TransitionStatus::kSafe;
       };
     }
@@ -67,7 +75,7 @@ PathReport RunPaths(const Searcher& searcher, const std::vector<std::vector<Pose
       bool safe = false;
       if (transitions && field != nullptr && present && answer.converged) {
         safe = PlanTransition(*field, searcher.solver().manipulator(), *present, answer.states,
-                              searcher.solver().manipulator().base())
+                              searcher.solver().manipulator().base(), PlanOptions(options))
                    .status == TransitionStatus::kSafe;
       }
       times_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
@@ -119,6 +127,8 @@ PathReport RunWholePaths(const Searcher& searcher, const std::vector<std::vector
   options.search.time_budget = time_budget;
   options.candidates = candidates;
   options.plan_transitions = transitions;
+  options.transition = PlanOptions(options.search);
+  options.transition.max_motions = 512;  // as the server's SolvePath
   std::vector<double> times_us;
   for (size_t k = 0; k < paths.size(); ++k) {
     const ObstacleField* field = fields[k % fields.size()];

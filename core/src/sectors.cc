@@ -268,6 +268,15 @@ bool ObstacleField::Clear(const Eigen::Vector2d& centre, double radius_cells) co
   return d > radius_cells + 1.0;
 }
 
+double ObstacleField::ClearRadiusCells(const Eigen::Vector2d& centre) const {
+  const Eigen::Vector2d cell = ToCells(centre);
+  const double u = cell.x(), v = cell.y();
+  if (!(u >= 0.0 && v >= 0.0 && u < grid_.width() && v < grid_.height())) return 0.0;
+  const int d = clearance_[static_cast<size_t>(v) * static_cast<size_t>(grid_.width()) +
+                           static_cast<size_t>(u)];
+  return std::max(0.0, d - 1.0);
+}
+
 namespace {
 
 // Cell indices of n points (map-cell units, proximal frame) under the frame (fu, fv, c, s),

@@ -158,40 +158,56 @@ class SwitchMotion {
 
 enum class MotionVerdict { kFree, kCollides, kCut };
 
-// Whether the field's distance map clears the body and every point within `margin` of it (the
-// chords that end at it).
-bool ClearOfObstacles(const ObstacleField& field, const Points& body, double margin) {
+// How far (length units) every point of `body` may move and stay clear of every occupied cell,
+// by the field's distance map around the body's bounding circle; 0 when it is not cleared.
+double BodySlack(const ObstacleField& field, const Points& body) {
   Eigen::Vector2d lo = body.front(), hi = body.front();
   for (const Eigen::Vector2d& p : body) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const Eigen::Vector2d centre = 0.5 * (lo + hi);
-  const double radius = 0.5 * (hi - lo).norm() + margin;
-  return field.Clear(centre, radius / field.grid().resolution());
+  const double slack =
+      field.ClearRadiusCells(0.5 * (lo + hi)) * field.grid().resolution() - 0.5 * (hi - lo).norm();
+  return slack > 0.0 ? slack : 0.0;
 }
 
-// The bodies at every sample of the motion and the chords their points trace from sample to
-// sample; kCut when the deadline passes first.
+// The bodies at the samples of the motion and the chords their points trace from sample to
+// sample; kCut when the deadline passes first. A body the distance map clears by a margin needs
+// no test, and where it clears every body, the samples within that margin of travel are
+// skipped: nothing there can collide.
 MotionVerdict CheckMotion(const OccupancyGrid& grid, const ObstacleField* field,
                           const SwitchMotion& motion, Clock::time_point deadline) {
   const double step = 0.25 * grid.resolution();
   const int intervals = motion.Samples(step) + 1;
   std::vector<Points> previous = motion.Bodies(0.0);
-  for (int k = 1; k <= intervals; ++k) {
-    if (k % 64 == 0 && Clock::now() > deadline) return MotionVerdict::kCut;
-    const std::vector<Points> bodies = motion.Bodies(static_cast<double>(k) / intervals);
+  double slack = 0.0;  // least body slack at the last sample
+  if (field != nullptr) {
+    slack = std::numeric_limits<double>::infinity();
+    for (const Points& body : previous) slack = std::min(slack, BodySlack(*field, body));
+  }
+  for (int k = 0, checks = 0; k < intervals;) {
+    if (++checks % 64 == 0 && Clock::now() > deadline) return MotionVerdict::kCut;
+    // Intervals covered by the clear region around the last sample (each moves a point <= step).
+    const int covered = slack > step ? static_cast<int>(std::min(slack / step - 1e-9, 1e9)) : 0;
+    const int next = std::min(intervals, k + std::max(1, covered));
+    std::vector<Points> bodies = motion.Bodies(static_cast<double>(next) / intervals);
+    slack = std::numeric_limits<double>::infinity();
     for (size_t m = 0; m < bodies.size(); ++m) {
-      if (field != nullptr && ClearOfObstacles(*field, bodies[m], step)) continue;
-      if (k < intervals && BodyCollides(grid, Pose2(), bodies[m])) return MotionVerdict::kCollides;
-      // The chord each body point traces to this sample: with the bodies at both samples they
-      // bound the strip swept in between (narrower than a cell), up to the arc's bulge beyond
-      // its chord, below a thousandth of a cell at this spacing.
+      const double body_slack = field != nullptr ? BodySlack(*field, bodies[m]) : 0.0;
+      slack = std::min(slack, body_slack);
+      if (next < intervals && body_slack == 0.0 && BodyCollides(grid, Pose2(), bodies[m])) {
+        return MotionVerdict::kCollides;  // the end configuration is checked on its own
+      }
+      // A chord ends within `step` of its sample: cleared by either sample's margin. With the
+      // bodies at both samples the chords bound the strip swept in between (narrower than a
+      // cell), up to the arc's bulge beyond its chord, below a thousandth of a cell here.
+      if (covered >= next - k || body_slack > step) continue;
       for (size_t j = 0; j < bodies[m].size(); ++j) {
         if (SegmentCollides(grid, previous[m][j], bodies[m][j])) return MotionVerdict::kCollides;
       }
     }
-    previous = bodies;
+    previous = std::move(bodies);
+    k = next;
   }
   return MotionVerdict::kFree;
 }

@@ -94,6 +94,8 @@ class ObstacleField {
   /// point `centre`: then nothing within `radius_cells` cells of it collides. False outside the
   /// grid. One read of a distance map.
   bool Clear(const Eigen::Vector2d& centre, double radius_cells) const;
+  /// The radius in cells below which Clear(centre, radius) holds; 0 outside the grid.
+  double ClearRadiusCells(const Eigen::Vector2d& centre) const;
 
   /// Sample points of one state's sectors in the module's proximal frame (length units).
   struct StatePoints {
