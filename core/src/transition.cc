@@ -79,16 +79,22 @@ class SwitchMotion {
   }
 
   std::vector<Points> Bodies(double t) const {
-    const Pose2 distal = distal_a_ * Screw(t);
     std::vector<Points> out;
-    out.push_back(OwnBody(t, distal));
+    Bodies(t, &out);
+    return out;
+  }
+
+  // The bodies at fraction t, written into `out` (its vectors reused: no allocation per sample).
+  void Bodies(double t, std::vector<Points>* out) const {
+    const Pose2 distal = distal_a_ * Screw(t);
+    out->resize(rest_frames_.size() + 1);
+    OwnBody(t, distal, &(*out)[0]);
     for (size_t k = 0; k < rest_frames_.size(); ++k) {
       const Pose2 frame = distal * rest_frames_[k];
-      Points world;
+      Points& world = (*out)[k + 1];
+      world.clear();
       for (const Eigen::Vector2d& p : *rest_bodies_[k]) world.push_back(frame * p);
-      out.push_back(std::move(world));
     }
-    return out;
   }
 
  private:
@@ -113,16 +119,15 @@ class SwitchMotion {
   }
 
   // The switching module's body in the world frame.
-  Points OwnBody(double t, const Pose2& distal) const {
-    Points world;
+  void OwnBody(double t, const Pose2& distal, Points* world) const {
+    world->clear();
     if (rigid_) {
-      for (const Eigen::Vector2d& p : own_local_) world.push_back(distal * p);
-      return world;
+      for (const Eigen::Vector2d& p : own_local_) world->push_back(distal * p);
+      return;
     }
     for (size_t j = 0; j < own_from_.size(); ++j) {
-      world.push_back(proximal_ * ((1.0 - t) * own_from_[j] + t * own_to_[j]));
+      world->push_back(proximal_ * ((1.0 - t) * own_from_[j] + t * own_to_[j]));
     }
-    return world;
   }
 
   // Length of the longest path any body point travels during the switch.
@@ -180,6 +185,7 @@ MotionVerdict CheckMotion(const OccupancyGrid& grid, const ObstacleField* field,
   const double step = 0.25 * grid.resolution();
   const int intervals = motion.Samples(step) + 1;
   std::vector<Points> previous = motion.Bodies(0.0);
+  std::vector<Points> bodies;
   double slack = 0.0;  // least body slack at the last sample
   if (field != nullptr) {
     slack = std::numeric_limits<double>::infinity();
@@ -190,7 +196,7 @@ MotionVerdict CheckMotion(const OccupancyGrid& grid, const ObstacleField* field,
     // Intervals covered by the clear region around the last sample (each moves a point <= step).
     const int covered = slack > step ? static_cast<int>(std::min(slack / step - 1e-9, 1e9)) : 0;
     const int next = std::min(intervals, k + std::max(1, covered));
-    std::vector<Points> bodies = motion.Bodies(static_cast<double>(next) / intervals);
+    motion.Bodies(static_cast<double>(next) / intervals, &bodies);
     slack = std::numeric_limits<double>::infinity();
     for (size_t m = 0; m < bodies.size(); ++m) {
       const double body_slack = field != nullptr ? BodySlack(*field, bodies[m]) : 0.0;
@@ -206,7 +212,7 @@ MotionVerdict CheckMotion(const OccupancyGrid& grid, const ObstacleField* field,
         if (SegmentCollides(grid, previous[m][j], bodies[m][j])) return MotionVerdict::kCollides;
       }
     }
-    previous = std::move(bodies);
+    std::swap(previous, bodies);
     k = next;
   }
   return MotionVerdict::kFree;
