@@ -84,7 +84,8 @@ void AddFlags(CLI::App& app, SimOptions& o) {
       ->check(CLI::PositiveNumber);
   app.add_option("--modules", o.modules, "number of identical paper modules")
       ->check(CLI::Range(1, 64));
-  app.add_option("--limit", o.limit, "use at most this many targets per map (0 = all)")
+  app.add_option("--limit", o.limit,
+                 "use at most this many targets per map, or with --paths this many paths (0 = all)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--build-threads", o.build_threads, "threads for the density build (0 = all)")
       ->check(CLI::NonNegativeNumber);
@@ -187,7 +188,12 @@ class Experiment {
         reach_(BuildReach(manipulator_, any_search, o.reach_cell, &reach_build_s_)),
         searcher_(manipulator_, densities_, reach_ ? &*reach_ : nullptr) {
     fields_.reserve(workloads.size());
-    for (const Workload& w : workloads) fields_.emplace_back(manipulator_, w.grid);
+    for (const Workload& w : workloads) {
+      const auto start = std::chrono::steady_clock::now();
+      fields_.emplace_back(manipulator_, w.grid);
+      field_prepare_s_.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
   }
 
   // Every (map, target) pair with one variant.
@@ -231,8 +237,12 @@ class Experiment {
     return out;
   }
   densik::sim::RunFacts facts() const {
-    return {static_cast<int>(workloads_.size()), build_s_, densities_.memory_bytes(),
-            reach_ ? &*reach_ : nullptr, reach_build_s_};
+    densik::sim::RunFacts facts{static_cast<int>(workloads_.size()), build_s_,
+                                densities_.memory_bytes(), reach_ ? &*reach_ : nullptr,
+                                reach_build_s_};
+    facts.field_prepare_s = field_prepare_s_;
+    for (const densik::ObstacleField& f : fields_) facts.field_bytes.push_back(f.memory_bytes());
+    return facts;
   }
 
  private:
@@ -257,6 +267,7 @@ class Experiment {
   std::optional<densik::ReachTable> reach_;
   densik::Searcher searcher_;
   std::vector<densik::ObstacleField> fields_;
+  std::vector<double> field_prepare_s_;
 };
 
 bool WriteFile(const std::string& path, const std::string& content) {
@@ -300,6 +311,8 @@ int RunPaths(const SimOptions& o, const std::vector<Workload>& workloads) {
   std::vector<std::vector<Pose2>> paths;
   try {
     paths = densik::LoadPathsCsv(o.paths_file);
+    if (o.limit > 0 && static_cast<int>(paths.size()) > o.limit)
+      paths.resize(static_cast<size_t>(o.limit));
   } catch (const std::exception& e) {
     std::cerr << "densik-sim: " << e.what() << "\n";
     return 1;
@@ -369,6 +382,7 @@ int Run(const SimOptions& o) {
   }
   const densik::sim::RunFacts facts = experiment.facts();
   densik::sim::PrintTable(reports, facts.build_s, facts.density_bytes, experiment.manipulator());
+  densik::sim::PrintPreparation(facts);
 
   const std::string name = experiment.manipulator().name();
   if (!o.json_file.empty() &&

@@ -88,6 +88,8 @@ VariantReport Summarize(const std::string& name, const std::vector<Record>& reco
   r.blocked_pct = 100.0 * blocked / n;
   r.med_us = Percentile(times_us, 0.5);
   r.p99_us = Percentile(times_us, 0.99);
+  r.p999_us = Percentile(times_us, 0.999);
+  r.max_us = Percentile(times_us, 1.0);
   r.mean_us = time_sum / n;
   return r;
 }
@@ -97,17 +99,28 @@ void PrintTable(const std::vector<VariantReport>& reports, double build_s, size_
   std::printf("densik-sim: %s, %d modules, density build %.3f s, %.1f MiB\n",
               manipulator.name().c_str(), manipulator.num_modules(), build_s,
               static_cast<double>(density_bytes) / (1024.0 * 1024.0));
-  std::printf("%-11s %6s %8s %8s %8s %8s %8s %8s %7s %9s %9s %9s %7s %7s\n", "variant", "n",
-              "conv0.1", "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%", "med_us",
-              "p99_us", "mean_us", "unrch%", "blckd%");
+  std::printf("%-11s %6s %8s %8s %8s %8s %8s %8s %7s %9s %9s %10s %10s %9s %7s %7s\n", "variant",
+              "n", "conv0.1", "conv0.2", "conv0.3", "conv0.5", "err_all", "err_conv", "free%",
+              "med_us", "p99_us", "p99.9_us", "max_us", "mean_us", "unrch%", "blckd%");
   for (const VariantReport& r : reports) {
     std::printf(
-        "%-11s %6d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.4f %8.4f %6.2f%% %9.2f %9.2f %9.2f %6.2f%% "
-        "%6.2f%%\n",
+        "%-11s %6d %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.4f %8.4f %6.2f%% %9.2f %9.2f %10.2f %10.2f "
+        "%9.2f %6.2f%% %6.2f%%\n",
         r.name.c_str(), r.n, r.conv_pct[0], r.conv_pct[1], r.conv_pct[2], r.conv_pct[3], r.err_all,
-        r.err_conv, r.free_pct, r.med_us, r.p99_us, r.mean_us, r.unreachable_pct, r.blocked_pct);
+        r.err_conv, r.free_pct, r.med_us, r.p99_us, r.p999_us, r.max_us, r.mean_us,
+        r.unreachable_pct, r.blocked_pct);
   }
   PrintPaperComparison(reports);
+}
+
+void PrintPreparation(const RunFacts& facts) {
+  if (facts.field_prepare_s.empty()) return;
+  std::vector<double> times = facts.field_prepare_s;
+  std::sort(times.begin(), times.end());
+  const size_t bytes = *std::max_element(facts.field_bytes.begin(), facts.field_bytes.end());
+  std::printf("per-map preparation (obstacle field): median %.2f ms, max %.2f ms, max %.2f MiB\n",
+              1e3 * times[times.size() / 2], 1e3 * times.back(),
+              static_cast<double>(bytes) / (1024.0 * 1024.0));
 }
 
 nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manipulator& manipulator,
@@ -123,6 +136,8 @@ nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manip
     j["reach_bytes"] = facts.reach->memory_bytes();
   }
   j["peak_rss_bytes"] = PeakRssBytes();
+  j["field_prepare_s"] = facts.field_prepare_s;
+  j["field_bytes"] = facts.field_bytes;
   for (const VariantReport& r : reports) {
     nlohmann::json v;
     for (int t = 0; t < 4; ++t) v["conv"][kToleranceNames[t]] = r.conv_pct[t];
@@ -131,6 +146,8 @@ nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manip
     v["free_pct"] = r.free_pct;
     v["med_us"] = r.med_us;
     v["p99_us"] = r.p99_us;
+    v["p999_us"] = r.p999_us;
+    v["max_us"] = r.max_us;
     v["mean_us"] = r.mean_us;
     v["n"] = r.n;
     v["unreachable_pct"] = r.unreachable_pct;

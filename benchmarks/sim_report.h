@@ -45,6 +45,8 @@ struct VariantReport {
   double free_pct = 0.0;
   double med_us = 0.0;
   double p99_us = 0.0;
+  double p999_us = 0.0;
+  double max_us = 0.0;
   double mean_us = 0.0;
   // Search modes: share of the queries proved unreachable / blocked by obstacles.
   double unreachable_pct = 0.0;
@@ -64,7 +66,13 @@ struct RunFacts {
   size_t density_bytes = 0;
   const ReachTable* reach = nullptr;  ///< Null when no search mode ran.
   double reach_build_s = 0.0;
+  /// Per map: the obstacle field's preparation (seconds) and its memory (bytes).
+  std::vector<double> field_prepare_s = {};
+  std::vector<size_t> field_bytes = {};
 };
+
+/// The per-map preparation (median and largest time, largest memory) on stdout.
+void PrintPreparation(const RunFacts& facts);
 
 nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manipulator& manipulator,
                           const RunFacts& facts);

@@ -17,6 +17,13 @@ if(DENSIK_BUILD_TESTS)
                      --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.json
                      --plot ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_smoke.svg)
     set_tests_properties(densik_sim.every_variant_with_plot PROPERTIES TIMEOUT 120)
+    # --paths with planned transitions and SolvePath's search, on a few paths.
+    add_test(NAME densik_sim.paths_with_transitions
+             COMMAND densik-sim --maps ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/map_1000.yaml
+                     --paths ${CMAKE_CURRENT_SOURCE_DIR}/data/bench/paths.csv --limit 4
+                     --time-budget-ms 15 --transitions
+                     --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_paths.json)
+    set_tests_properties(densik_sim.paths_with_transitions PROPERTIES TIMEOUT 300)
   endif()
 
   if(DENSIK_BUILD_SERVER)
