@@ -158,6 +158,24 @@ bool Engine::LoadStoredMap(const Digest& id) {
   return true;
 }
 
+template <typename Query>
+grpc::Status Engine::Resolve(Query* query, const LoadedManipulator** manipulator,
+                             std::shared_ptr<const ObstacleField>* obstacles) {
+  if (grpc::Status s = Lookup(query->manipulator, manipulator); !s.ok()) return s;
+  ApplyArmSettings((*manipulator)->settings, query->tolerance_set, &query->options.solve);
+  if (grpc::Status s = wire::CheckCurrentStates(query->current_states, (*manipulator)->manipulator);
+      !s.ok()) {
+    return s;
+  }
+  try {
+    return ResolveObstacles(query->obstacles, **manipulator, query->outside_occupied, obstacles);
+  } catch (const std::exception& e) {
+    // Validation should have caught anything the core rejects; this is a bug if it happens.
+    return grpc::Status(grpc::StatusCode::INTERNAL,
+                        std::string("obstacle preparation failed: ") + e.what());
+  }
+}
+
 void Engine::SolveOne(const LoadedManipulator& manipulator, const Pose2& target,
                       const ObstacleField* obstacles, const SearchOptions& options,
                       const PresentConfiguration& present, v1::SolveResponse* response) {
@@ -234,19 +252,9 @@ grpc::Status Engine::Solve(const v1::SolveRequest& request, v1::SolveResponse* r
         std::max(std::chrono::nanoseconds(1), std::min(query.options.time_budget, left));
   }
   const LoadedManipulator* manipulator = nullptr;
-  if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
-  ApplyArmSettings(manipulator->settings, query.tolerance_set, &query.options.solve);
-  if (grpc::Status s = wire::CheckCurrentStates(query.current_states, manipulator->manipulator);
-      !s.ok()) {
-    return s;
-  }
+  std::shared_ptr<const ObstacleField> obstacles;
+  if (grpc::Status s = Resolve(&query, &manipulator, &obstacles); !s.ok()) return s;
   try {
-    std::shared_ptr<const ObstacleField> obstacles;
-    if (grpc::Status s =
-            ResolveObstacles(query.obstacles, *manipulator, query.outside_occupied, &obstacles);
-        !s.ok()) {
-      return s;
-    }
     SolveOne(*manipulator, query.target, obstacles.get(), query.options,
              {query.current_states, query.fewest_switches, query.plan_transition}, response);
   } catch (const std::exception& e) {
@@ -277,19 +285,9 @@ grpc::Status Engine::SolvePath(const v1::SolvePathRequest& request, v1::SolvePat
   PathQuery query;
   if (grpc::Status s = wire::ToPathQuery(request, limits_, &query); !s.ok()) return s;
   const LoadedManipulator* manipulator = nullptr;
-  if (grpc::Status s = Lookup(query.manipulator, &manipulator); !s.ok()) return s;
-  ApplyArmSettings(manipulator->settings, query.tolerance_set, &query.options.solve);
-  if (grpc::Status s = wire::CheckCurrentStates(query.current_states, manipulator->manipulator);
-      !s.ok()) {
-    return s;
-  }
+  std::shared_ptr<const ObstacleField> obstacles;
+  if (grpc::Status s = Resolve(&query, &manipulator, &obstacles); !s.ok()) return s;
   try {
-    std::shared_ptr<const ObstacleField> obstacles;
-    if (grpc::Status s =
-            ResolveObstacles(query.obstacles, *manipulator, query.outside_occupied, &obstacles);
-        !s.ok()) {
-      return s;
-    }
     const PathResult path = SearchPath(manipulator->searcher(), query.targets, obstacles.get(),
                                        query.current_states, ToPathOptions(query, deadline));
     if (!path.complete) {
@@ -322,20 +320,7 @@ void Engine::WritePath(const LoadedManipulator& manipulator, const PathQuery& qu
 
 grpc::Status Engine::PrepareBatch(const v1::SolveBatchRequest& request, BatchJob* job) {
   if (grpc::Status s = wire::ToBatchQuery(request, limits_, &job->query); !s.ok()) return s;
-  if (grpc::Status s = Lookup(job->query.manipulator, &job->manipulator); !s.ok()) return s;
-  ApplyArmSettings(job->manipulator->settings, job->query.tolerance_set, &job->query.options.solve);
-  if (grpc::Status s =
-          wire::CheckCurrentStates(job->query.current_states, job->manipulator->manipulator);
-      !s.ok()) {
-    return s;
-  }
-  try {
-    return ResolveObstacles(job->query.obstacles, *job->manipulator, job->query.outside_occupied,
-                            &job->obstacles);
-  } catch (const std::exception& e) {
-    return grpc::Status(grpc::StatusCode::INTERNAL,
-                        std::string("obstacle preparation failed: ") + e.what());
-  }
+  return Resolve(&job->query, &job->manipulator, &job->obstacles);
 }
 
 void Engine::RunBatch(const BatchJob& job, v1::SolveBatchResponse* results,

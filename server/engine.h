@@ -160,6 +160,11 @@ class Engine {
   grpc::Status Lookup(const std::string& name, const LoadedManipulator** out) const;
   grpc::Status ResolveObstacles(ObstacleSpec& spec, const LoadedManipulator& manipulator,
                                 bool outside_occupied, std::shared_ptr<const ObstacleField>* out);
+  // A validated query's manipulator (its settings applied to the query), its present states
+  // checked against it, and its obstacles prepared.
+  template <typename Query>
+  grpc::Status Resolve(Query* query, const LoadedManipulator** manipulator,
+                       std::shared_ptr<const ObstacleField>* obstacles);
   // Registers the map of that id from the map store, if it holds a usable file; whether the
   // registry holds the map now.
   bool LoadStoredMap(const Digest& id);
