@@ -118,6 +118,15 @@ class PathSearch {
             &next);
       }
     }
+    // A converged answer refused from one configuration may have a safe order from another.
+    if (next.empty() && best_effort && best_effort->solution.converged) {
+      for (size_t j = 0; j < previous.size(); ++j) {
+        if (Plan(previous[j].states, best_effort->solution.states)->status ==
+            TransitionStatus::kSafe) {
+          Add(previous, static_cast<int>(j), *best_effort, false, &next);
+        }
+      }
+    }
     if (next.empty()) {
       Layer stay = Stay(previous, best_effort.value_or(SearchResult{}));
       // A configuration that converged without a safe transition: the plan says why.
