@@ -1,5 +1,6 @@
 // SolveStream's follow mode: the stream remembers the configuration the arm moved to (its last
-// converged answer) and gives it to every later request that names no present configuration.
+// converged answer; with plan_transition, the last one with a safe order) and gives it to every
+// later request that names no present configuration.
 #pragma once
 
 #include "densik/v1/inverse_kinematics.pb.h"
@@ -17,9 +18,12 @@ class StreamFollow {
     }
   }
 
-  /// After a request was answered: a converged answer is where the arm goes.
+  /// After a request was answered: a converged answer is where the arm goes, unless it was
+  /// planned and has no safe order (then the arm stays).
   void Record(const v1::SolveResponse& response) {
-    if (following_ && response.converged()) states_ = response.states();
+    const bool planned_unsafe = response.transition_status() != v1::TRANSITION_STATUS_UNSPECIFIED &&
+                                response.transition_status() != v1::TRANSITION_SAFE;
+    if (following_ && response.converged() && !planned_unsafe) states_ = response.states();
   }
 
  private:

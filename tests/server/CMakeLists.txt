@@ -9,6 +9,7 @@ add_executable(densik_server_unit_tests
   map_store_test.cc
   health_test.cc
   metrics_test.cc
+  stream_follow_test.cc
 )
 target_link_libraries(densik_server_unit_tests PRIVATE
   densik::service densik::core GTest::gtest GTest::gtest_main Threads::Threads)
