@@ -158,7 +158,7 @@ void BM_PlanTransition(benchmark::State& state) {
     const auto& to = configs[(i + 1) % configs.size()];
     benchmark::DoNotOptimize(
         with_field
-            ? densik::PlanTransition(f.field, f.manipulator, from, to, densik::Pose2(), options)
+            ? densik::PlanTransition(&f.field, f.manipulator, from, to, densik::Pose2(), options)
             : densik::PlanTransition(f.field.grid(), f.manipulator, from, to, densik::Pose2(),
                                      options));
     i = (i + 1) % configs.size();

@@ -41,7 +41,7 @@ Answer SolveWaypoint(const Searcher& searcher, const Pose2& target, const Obstac
     ConfigurationFilter safe;
     if (transitions && field != nullptr) {
       safe = [&](std::span<const int> s) {
-        return PlanTransition(*field, searcher.solver().manipulator(), *present, s,
+        return PlanTransition(field, searcher.solver().manipulator(), *present, s,
                               searcher.solver().manipulator().base(), PlanOptions(options))
                    .status == TransitionStatus::kSafe;
       };
@@ -74,7 +74,7 @@ PathReport RunPaths(const Searcher& searcher, const std::vector<std::vector<Pose
           SolveWaypoint(searcher, target, field, options, present, fewest_switches, transitions);
       bool safe = false;
       if (transitions && field != nullptr && present && answer.converged) {
-        safe = PlanTransition(*field, searcher.solver().manipulator(), *present, answer.states,
+        safe = PlanTransition(field, searcher.solver().manipulator(), *present, answer.states,
                               searcher.solver().manipulator().base(), PlanOptions(options))
                    .status == TransitionStatus::kSafe;
       }

@@ -45,21 +45,13 @@ class TransitionPlans {
                                          deadline_ - std::chrono::steady_clock::now()));
     }
     last_states_.assign(states.begin(), states.end());
-    last_ = obstacles_ != nullptr
-                ? PlanTransition(*obstacles_, manipulator_, present_, states, base_, options)
-                : PlanTransition(FreeSpace(), manipulator_, present_, states, base_, options);
+    last_ = PlanTransition(obstacles_, manipulator_, present_, states, base_, options);
     return *last_;
   }
 
   bool Safe(std::span<const int> states) { return To(states).status == TransitionStatus::kSafe; }
 
  private:
-  // A grid with nothing in it and free outside: any order of switches is safe there.
-  static const OccupancyGrid& FreeSpace() {
-    static const OccupancyGrid grid(Eigen::Vector2d::Zero(), 1.0, 1, 1, {0}, false);
-    return grid;
-  }
-
   const ObstacleField* obstacles_;
   const Manipulator& manipulator_;
   std::span<const int> present_;

@@ -79,15 +79,9 @@ class PathSearch {
     if (options_.deadline != Clock::time_point::max()) t.time_budget = Budgeted().time_budget;
     const Manipulator& arm = searcher_.solver().manipulator();
     const Pose2 base = options_.search.solve.base.value_or(arm.base());
-    auto plan = std::make_shared<const Transition>(
-        obstacles_ != nullptr ? PlanTransition(*obstacles_, arm, from, to, base, t)
-                              : PlanTransition(FreeSpace(), arm, from, to, base, t));
+    auto plan =
+        std::make_shared<const Transition>(PlanTransition(obstacles_, arm, from, to, base, t));
     return plans_.emplace(std::move(key), std::move(plan)).first->second;
-  }
-
-  static const OccupancyGrid& FreeSpace() {
-    static const OccupancyGrid grid(Eigen::Vector2d::Zero(), 1.0, 1, 1, {0}, false);
-    return grid;
   }
 
   // Candidates for one waypoint: the fewest-switches answer from every kept configuration, and

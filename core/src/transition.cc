@@ -341,15 +341,18 @@ Transition PlanTransition(const OccupancyGrid& grid, const Manipulator& manipula
   return Planner(grid, nullptr, manipulator, from, to, base, options).Run();
 }
 
-Transition PlanTransition(const ObstacleField& field, const Manipulator& manipulator,
+Transition PlanTransition(const ObstacleField* field, const Manipulator& manipulator,
                           std::span<const int> from, std::span<const int> to, const Pose2& base,
                           const TransitionOptions& options) {
+  // Nothing in it, free outside: the planner's free-space case without a special path.
+  static const OccupancyGrid kFreeSpace(Eigen::Vector2d::Zero(), 1.0, 1, 1, {0}, false);
+  if (field == nullptr) return PlanTransition(kFreeSpace, manipulator, from, to, base, options);
   if (!manipulator.ValidStates(from) || !manipulator.ValidStates(to) ||
-      field.num_modules() != manipulator.num_modules()) {
+      field->num_modules() != manipulator.num_modules()) {
     throw std::invalid_argument(
         "transition: a configuration or the field is not valid for the manipulator");
   }
-  return Planner(field.grid(), &field, manipulator, from, to, base, options).Run();
+  return Planner(field->grid(), field, manipulator, from, to, base, options).Run();
 }
 
 int SwitchMotionSamples(const Manipulator& manipulator, std::span<const int> config, int module,

@@ -214,7 +214,8 @@ TEST(TransitionTest, PlansAgreeWithTheReferenceGeometry) {
     const Transition t = PlanTransition(grid, arm, from, to, Pose2());
     ASSERT_NE(t.status, TransitionStatus::kUndecided);
     // The field's distance map changes the time, not the verdict.
-    const Transition with_field = PlanTransition(ObstacleField(arm, grid), arm, from, to, Pose2());
+    const ObstacleField field(arm, grid);
+    const Transition with_field = PlanTransition(&field, arm, from, to, Pose2());
     EXPECT_EQ(with_field.status, t.status);
     EXPECT_EQ(with_field.switches, t.switches);
     if (t.status == TransitionStatus::kSafe) {

@@ -72,8 +72,9 @@ Transition PlanTransition(const OccupancyGrid& grid, const Manipulator& manipula
                           const TransitionOptions& options = {});
 
 /// As above on the field's grid, the same verdicts sooner: bodies far from every occupied
-/// cell are cleared by the field's distance map without tracing their cells.
-Transition PlanTransition(const ObstacleField& field, const Manipulator& manipulator,
+/// cell are cleared by the field's distance map without tracing their cells. `field` nullptr:
+/// free space (any order is safe).
+Transition PlanTransition(const ObstacleField* field, const Manipulator& manipulator,
                           std::span<const int> from, std::span<const int> to, const Pose2& base,
                           const TransitionOptions& options = {});
 
