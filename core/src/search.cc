@@ -1,6 +1,7 @@
 #include "densik/search.h"
 
 #include "found_solution.h"
+#include "frame_memo.h"
 
 #include <algorithm>
 #include <cmath>
@@ -145,6 +146,7 @@ class Searcher::Run {
     states_.assign(static_cast<size_t>(p_), 0);
     proximal_.resize(static_cast<size_t>(p_));
     const int64_t start_nodes = nodes_;
+    UseMemoFor(obstacles);
 
     if (match_depth_ == 0 || p_ == 1) {
       proximal_[0] = base;
@@ -157,6 +159,7 @@ class Searcher::Run {
     while (depth >= 0) {
       const size_t d = static_cast<size_t>(depth);
       if (next_[d] == counts_[d]) {
+        memo_.Insert(depth, proximal_[d]);
         --depth;
         continue;
       }
@@ -166,14 +169,18 @@ class Searcher::Run {
         return false;
       }
       const Child& child = children_[d * width + static_cast<size_t>(next_[d]++)];
+      const bool matched = depth + 1 == match_depth_;
+      const bool leaf = !matched && depth + 1 == p_ - 1;
       ++nodes_;
       states_[d] = child.state;
-      if (depth + 1 == match_depth_) {
+      if (matched) {
         proximal_[d + 1] = child.distal;
         if (Match(depth + 1, obstacles)) return true;
+        if (timed_out_) return false;
+        memo_.Insert(depth + 1, child.distal);
         continue;
       }
-      if (depth + 1 == p_ - 1) {
+      if (leaf) {
         proximal_[d + 1] = child.distal;
         if (Leaf(obstacles)) return true;
         continue;
@@ -183,6 +190,14 @@ class Searcher::Run {
     }
     exhausted_ = true;
     return false;
+  }
+
+  // The memo holds facts about one obstacle field: a search on another starts it afresh.
+  void UseMemoFor(const ObstacleField* obstacles) {
+    if (memo_ready_ && memo_obstacles_ == obstacles) return;
+    memo_.Clear();
+    memo_obstacles_ = obstacles;
+    memo_ready_ = true;
   }
 
   // An exhaustive search in two phases: ordered by score for the first ordered_nodes
@@ -312,9 +327,13 @@ class Searcher::Run {
     Child* children = &children_[d * width];
     const Module& module = s_.manipulator_.module(i);
     int count = 0;
+    // A child found exhausted before costs neither its body test nor its score. Leaves are
+    // cheaper to test than to look up.
+    const bool remembered = i + 1 == match_depth_ || i + 1 < p_ - 1;
     for (size_t st = 0; st < module.states.size(); ++st) {
       const Pose2 distal = proximal * module.states[st].transform;
       if (!MayReach(i + 1, distal)) continue;
+      if (remembered && memo_.Contains(i + 1, distal)) continue;
       const int state = static_cast<int>(st);
       if (obstacles != nullptr && obstacles->BodyCollides(i, state, proximal)) continue;
       children[count++] = {ordered_ ? Score(i, state, proximal, distal, obstacles) : 0.0, state,
@@ -335,7 +354,7 @@ class Searcher::Run {
                               std::numeric_limits<size_t>::max());
     // In code order, configurations that share their first modules come together: a body
     // that collides rules out every match that shares it, and frames are shared as well.
-    if (obstacles != nullptr && matches_.size() > 32) std::sort(matches_.begin(), matches_.end());
+    if (obstacles != nullptr) std::sort(matches_.begin(), matches_.end());
     const int m = p_ - first;
     int* const tail = states_.data() + first;
     match_frames_.resize(static_cast<size_t>(m + 1));
@@ -352,10 +371,16 @@ class Searcher::Run {
       while (common < m && tail[common] == previous_[static_cast<size_t>(common)]) ++common;
       std::copy_n(tail, m, previous_.begin());
       if (common > collides_at) continue;  // shares the colliding body
+      if (obstacles != nullptr) RememberMatchedFrames(first, common, collides_at);
       collides_at = m;
       for (int j = common; j < m; ++j) {
         const size_t jj = static_cast<size_t>(j);
         const int state = tail[j];
+        // A frame met below another junction, with every match from it failed there.
+        if (obstacles != nullptr && j > common && memo_.Contains(first + j, match_frames_[jj])) {
+          collides_at = j;
+          break;
+        }
         if (obstacles != nullptr && obstacles->BodyCollides(first + j, state, match_frames_[jj])) {
           collides_at = j;
           break;
@@ -369,7 +394,18 @@ class Searcher::Run {
         return true;
       }
     }
+    if (obstacles != nullptr) RememberMatchedFrames(first, 0, collides_at);
     return false;
+  }
+
+  // The matches that shared the previous match's frames deeper than `common` have all failed:
+  // every configuration from those frames that ends within tolerance collides. Frames up to
+  // `valid` (the last one computed) are remembered; the junction (0) is the caller's.
+  void RememberMatchedFrames(int first, int common, int valid) {
+    const int m = p_ - first;
+    for (int j = std::max(common + 1, 1); j <= std::min(valid, m - 1); ++j) {
+      memo_.Insert(first + j, match_frames_[static_cast<size_t>(j)]);
+    }
   }
 
   // The last module below proximal_[P-1]: true when some state ends within tolerance with a
@@ -422,6 +458,9 @@ class Searcher::Run {
   std::vector<uint32_t> matches_;
   std::vector<Pose2> match_frames_;  // frames of the match being checked, from its proximal
   std::vector<int> previous_;        // states of the previous match
+  internal::FrameMemo memo_;         // exhausted nodes of the search on memo_obstacles_
+  const ObstacleField* memo_obstacles_ = nullptr;
+  bool memo_ready_ = false;
   double fallback_error_ = std::numeric_limits<double>::infinity();
   bool record_fallback_ = true;
   bool ordered_ = true;

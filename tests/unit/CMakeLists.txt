@@ -21,7 +21,10 @@ add_executable(densik_core_tests
   arm_model_test.cc
   density_memory_test.cc
   base_override_test.cc
+  frame_memo_test.cc
 )
+# frame_memo_test.cc tests an internal header of the core.
+target_include_directories(densik_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(densik_core_tests PRIVATE densik::core densik::io GTest::gtest GTest::gtest_main)
 target_compile_definitions(densik_core_tests PRIVATE
   DENSIK_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

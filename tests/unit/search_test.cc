@@ -321,9 +321,10 @@ const ShortChain& Chain7() {
   return *chain;
 }
 
-// How the exact search meets the rest: the index holds the whole chain (the default for 7
-// modules), or the last 3 modules below a depth-first search pruned by composed tables, or
-// there is no index and the search runs to the last module.
+// How the exact search meets the rest: the index holds the last 5 modules (the default), or
+// the last 3 modules below a depth-first search pruned by composed tables, or there is no
+// index and the search runs to the last module, or the index holds the whole chain. Above the
+// index the search remembers exhausted frames, so these also check that memo.
 class ExactSearchTest : public testing::TestWithParam<int> {};
 
 ReachTableOptions TableOptions(int layout) {
@@ -333,18 +334,29 @@ ReachTableOptions TableOptions(int layout) {
     options.max_enumerated_configurations = 625;
   } else if (layout == 2) {
     options.max_indexed_configurations = 0;
+  } else if (layout == 3) {
+    options.max_indexed_configurations = 100'000;
   }
   return options;
 }
 
-INSTANTIATE_TEST_SUITE_P(TableLayouts, ExactSearchTest, testing::Values(0, 1, 2));
+INSTANTIATE_TEST_SUITE_P(TableLayouts, ExactSearchTest, testing::Values(0, 1, 2, 3));
+
+// The first indexed module of each layout on the 7-module chain.
+int IndexedFirst(int layout) {
+  const int first[] = {2, 4, 7, 0};
+  return first[layout];
+}
 
 TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
   const ShortChain& c = Chain7();
   const ReachTable table = ReachTable::Build(c.manipulator, TableOptions(GetParam()));
-  EXPECT_EQ(table.indexed_first(), GetParam() == 0 ? 0 : GetParam() == 1 ? 4 : 7);
+  EXPECT_EQ(table.indexed_first(), IndexedFirst(GetParam()));
   const Searcher searcher(c.manipulator, c.densities, &table);
-  const SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  // Layout 1 also switches to the unordered phase early: what the ordered phase exhausted
+  // stays remembered in the second.
+  if (GetParam() == 1) exact.ordered_nodes = 8;
   int converged = 0, unreachable = 0, blocked = 0;
   for (uint64_t seed : {3u, 4u}) {
     const OccupancyGrid grid = ShortArmObstacles(seed);
@@ -375,6 +387,48 @@ TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
   EXPECT_GT(converged, 80);
   EXPECT_GT(unreachable, 80);
   EXPECT_GT(blocked, 0);
+}
+
+// Modules that differ, at angles with no common step: frames met twice are rare, and what the
+// search remembers must still never hide a configuration.
+TEST(SearchTest, ExactModeDecidesAMixedChainWithObstaclesAsBruteForceDoes) {
+  std::vector<std::vector<test::Joint>> joints;
+  const Manipulator m = MixedManipulator(&joints);
+  const SectionDensities densities = SectionDensities::Build(m);
+  ReachTableOptions options;
+  options.max_indexed_configurations = 12;  // the last two modules
+  const ReachTable table = ReachTable::Build(m, options);
+  const Searcher searcher(m, densities, &table);
+  int converged = 0, blocked = 0;
+  for (uint64_t seed : {11u, 12u}) {
+    const OccupancyGrid grid = ShortArmObstacles(seed);
+    const ReferenceGrid reference = ReferenceOf(grid);
+    const ObstacleField field(m, grid);
+    const Enumeration e(joints, &reference);
+    std::mt19937_64 rng(seed);
+    std::uniform_int_distribution<size_t> pick(0, e.all.size() - 1);
+    for (int n = 0; n < 150; ++n) {
+      const Pose2 target = Perturbed(rng, e.all[pick(rng)].end, 0.3, kDefaultLengthScaleSquared);
+      const bool exists = e.MinError(target, true) <= kDefaultTolerance;
+      const bool reachable = e.MinError(target, false) <= kDefaultTolerance;
+      const SearchResult r = searcher.Search(target, &field, PresetOptions(SearchPreset::kExact));
+      const Verdict expected = exists      ? Verdict::kConverged
+                               : reachable ? Verdict::kBlocked
+                                           : Verdict::kUnreachable;
+      EXPECT_EQ(r.verdict, expected) << target.x() << "," << target.y() << "," << target.theta();
+      converged += exists ? 1 : 0;
+      blocked += reachable && !exists ? 1 : 0;
+      if (r.verdict != Verdict::kConverged) continue;
+      std::vector<test::Joint> chain;
+      for (size_t i = 0; i < joints.size(); ++i)
+        chain.push_back(joints[i][static_cast<size_t>(r.solution.states[i])]);
+      const test::Frame end = test::ChainFrames(chain).back();
+      EXPECT_LE(ReferenceError(end.x, end.y, end.theta, target, kDefaultLengthScaleSquared),
+                kDefaultTolerance);
+    }
+  }
+  EXPECT_GT(converged, 100);
+  EXPECT_GT(blocked, 0) << "converged " << converged;
 }
 
 TEST(SearchTest, ExactModeWithoutObstaclesOrTableMatchesBruteForce) {

@@ -31,8 +31,9 @@ struct ReachTableOptions {
   /// module.
   int64_t max_enumerated_configurations = 2'000'000;
   /// The tip section indexed by end pose for the meet-in-the-middle match: the longest with
-  /// at most this many configurations (0: no index).
-  int64_t max_indexed_configurations = 400'000;
+  /// at most this many configurations (0: no index). Short: the search remembers the frames
+  /// it has exhausted, which pays off above the index, while every match is checked anew.
+  int64_t max_indexed_configurations = 4'096;
 };
 
 /// Thrown by ReachTable::Build when a stop was requested on its stop token: no table.

@@ -1,8 +1,9 @@
 // Search modes beyond the paper's single greedy pass: depth-first search with backtracking
 // ordered by the paper's score, pruned by exact collision tests and by a conservative
-// reachability table, and a beam search over partial chains. With no budget the depth-first
-// search is exact: it finds a collision-free configuration within tolerance whenever one
-// exists, and proves that none does otherwise.
+// reachability table, remembering the (depth, frame) nodes it has exhausted, and a beam search
+// over partial chains. With no budget the depth-first search is exact: it finds a
+// collision-free configuration within tolerance whenever one exists, and proves that none does
+// otherwise.
 #pragma once
 
 #include <chrono>
@@ -65,7 +66,7 @@ struct SearchOptions {
 };
 
 /// Named presets. fast: the paper's greedy ABC. balanced: depth-first ordered by score with a
-/// small node budget. exact: depth-first without a budget, ordered by score for its first
+/// budget of 2,048 expansions. exact: depth-first without a budget, ordered by score for its first
 /// expansions, then in state order until it has found a solution or proved there is none.
 enum class SearchPreset { kFast, kBalanced, kExact };
 SearchOptions PresetOptions(SearchPreset preset);
