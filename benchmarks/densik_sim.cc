@@ -9,6 +9,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@ struct SimOptions {
   bool unknown_free = false;
   std::string targets_file;
   int circle_fields = 0;
+  int random_targets = 0;
   uint64_t seed = 1000;
   std::string variants = "NONE,A,AB,ABC";
   double time_budget_ms = 0.0;
@@ -70,6 +72,10 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--circles", o.circle_fields,
                  "generate this many random circle fields (8-15 circles of radius 0.3-1.0 each)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--random-targets", o.random_targets,
+                 "instead of the paper's grid: this many targets drawn uniformly over the same box "
+                 "(x 0..18, y 0..12, any orientation), in random order, from --seed")
+      ->check(CLI::Range(1, 10'000'000));
   app.add_option("--seed", o.seed, "seed of the first generated field (field i uses seed + i)");
   app.add_option("--variants", o.variants,
                  "comma-separated: the paper's NONE,A,AB,ABC; search modes BEAM<width>, "
@@ -122,11 +128,29 @@ std::vector<Pose2> PaperTargets() {
   return targets;
 }
 
+// Targets drawn uniformly over the paper grid's box: other poses than the grid's, in no order.
+std::vector<Pose2> RandomTargets(int count, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> x(0.0, 18.0), y(0.0, 12.0);
+  std::uniform_real_distribution<double> theta(-std::numbers::pi, std::numbers::pi);
+  std::vector<Pose2> targets;
+  targets.reserve(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    const double tx = x(rng), ty = y(rng);  // in this order on every compiler
+    targets.emplace_back(tx, ty, theta(rng));
+  }
+  return targets;
+}
+
+std::vector<Pose2> AllTargets(const SimOptions& o) {
+  if (o.random_targets > 0) return RandomTargets(o.random_targets, o.seed);
+  return o.targets_file.empty() ? PaperTargets() : densik::LoadTargetsCsv(o.targets_file);
+}
+
 // The maps (files, then generated circle fields), each with its free targets.
 // @throws std::exception when a file cannot be read.
 std::vector<Workload> LoadWorkloads(const SimOptions& o) {
-  const std::vector<Pose2> all_targets =
-      o.targets_file.empty() ? PaperTargets() : densik::LoadTargetsCsv(o.targets_file);
+  const std::vector<Pose2> all_targets = AllTargets(o);
   std::vector<Workload> workloads;
   for (const std::string& file : o.map_files) {
     workloads.push_back(
@@ -360,6 +384,10 @@ int Run(const SimOptions& o) {
   }
   if (o.map_files.empty() && o.circle_fields == 0) {
     std::cerr << "densik-sim: give --maps FILE.yaml... or --circles N (see --help)\n";
+    return 2;
+  }
+  if (o.random_targets > 0 && !o.targets_file.empty()) {
+    std::cerr << "densik-sim: --targets and --random-targets exclude each other\n";
     return 2;
   }
   std::vector<Workload> workloads;

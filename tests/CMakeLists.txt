@@ -24,6 +24,12 @@ if(DENSIK_BUILD_TESTS)
                      --time-budget-ms 15 --transitions
                      --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_paths.json)
     set_tests_properties(densik_sim.paths_with_transitions PROPERTIES TIMEOUT 300)
+    # The exact search without a time budget on random targets over a random circle field.
+    add_test(NAME densik_sim.random_targets_exact_without_budget
+             COMMAND densik-sim --circles 1 --seed 77 --random-targets 400
+                     --variants BALANCED,EXACT,EXACT-FREE --time-budget-ms 0
+                     --json ${CMAKE_CURRENT_BINARY_DIR}/densik_sim_random.json)
+    set_tests_properties(densik_sim.random_targets_exact_without_budget PROPERTIES TIMEOUT 300)
   endif()
 
   if(DENSIK_BUILD_SERVER)
