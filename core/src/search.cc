@@ -58,7 +58,7 @@ SearchOptions PresetOptions(SearchPreset preset) {
       break;
     case SearchPreset::kBalanced:
       options.mode = SearchMode::kDepthFirst;
-      options.node_budget = 2048;
+      options.node_budget = 64;
       break;
     case SearchPreset::kExact:
       options.mode = SearchMode::kDepthFirst;

@@ -61,6 +61,8 @@ class ManipulatorFilesTest : public ::testing::Test {
     for (const Pose2& t : targets) ToWire(t, request.add_targets());
     if (grid != nullptr) *request.mutable_grid() = WireGrid(*grid);
     request.mutable_options()->set_preset(preset);
+    // The answers are compared: no search may be cut by the time budget on a slow build.
+    request.mutable_options()->set_time_budget_ms(1000);
     v1::SolveBatchResponse response;
     const grpc::Status s = stub_->SolveBatch(Context(120).get(), request, &response);
     EXPECT_TRUE(s.ok()) << s.error_message();

@@ -66,7 +66,7 @@ struct SearchOptions {
 };
 
 /// Named presets. fast: the paper's greedy ABC. balanced: depth-first ordered by score with a
-/// budget of 2,048 expansions. exact: depth-first without a budget, ordered by score for its first
+/// budget of 64 expansions. exact: depth-first without a budget, ordered by score for its first
 /// expansions, then in state order until it has found a solution or proved there is none.
 enum class SearchPreset { kFast, kBalanced, kExact };
 SearchOptions PresetOptions(SearchPreset preset);
