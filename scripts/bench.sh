@@ -27,7 +27,7 @@ echo "== Search modes beside the paper's variants (docs/BENCHMARKS.md section 5)
   --variants all --time-budget-ms 0 --json "$OUT/search.json" --plot "$OUT/search_tradeoff.svg"
 echo "== The same without a budget on random targets over five random circle fields"
 "$SIM" --circles 5 --seed 3000 --random-targets 8400 "${LIMIT[@]}" \
-  --variants DFS64,BALANCED,EXACT,EXACT-FREE --time-budget-ms 0 --json "$OUT/search_random.json"
+  --variants BALANCED,DFS2048,EXACT,EXACT-FREE --time-budget-ms 0 --json "$OUT/search_random.json"
 
 echo "== Scaling with the number of modules (map_1000)"
 for p in 8 17 24 32; do
