@@ -28,10 +28,8 @@ using Clock = std::chrono::steady_clock;
 // usually met within two switches, and these levels cost microseconds to a few hundred.
 constexpr int kCheapLevels = 3;
 // With a budget (or a mode that is not exhaustive) the levels after the ordinary search stop
-// here, each within the smaller of the options' node budget (if any) and kLevelNodes: the
-// ordinary search already gave an answer, and these levels only lower its switches.
+// here, each within the options' node budget.
 constexpr int kBudgetedLevels = 4;
-constexpr int64_t kLevelNodes = 64;
 
 void ValidateCurrent(const Manipulator& manipulator, std::span<const int> current) {
   if (static_cast<int>(current.size()) != manipulator.num_modules()) {
@@ -263,8 +261,7 @@ SwitchSearchResult SearchFewestSwitches(const Searcher& searcher, const Pose2& t
   // The exact preset also searches the bound's own level, for the solution of least error.
   const int last_level = exact ? bound : std::min(bound - 1, kBudgetedLevels);
   for (int level = kCheapLevels; level <= last_level; ++level) {
-    const int64_t budget = options.node_budget > 0 ? std::min(options.node_budget, kLevelNodes) : 0;
-    const bool found = levels.Level(level, exact ? 0 : budget);
+    const bool found = levels.Level(level, exact ? 0 : options.node_budget);
     if (found) return finish(level, all_exhausted);
     all_exhausted = all_exhausted && levels.exhausted();
   }

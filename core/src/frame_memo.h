@@ -6,6 +6,7 @@
 // of the same sums). The table is bounded: when full it forgets some deep nodes.
 #pragma once
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstddef>
@@ -108,7 +109,7 @@ class FrameMemo {
   void Grow() {
     std::vector<Key> old;
     old.swap(slots_);
-    slots_.assign(old.empty() ? 1024 : 2 * old.size(), Key{});
+    slots_.assign(old.empty() ? std::min<size_t>(1024, max_slots_) : 2 * old.size(), Key{});
     size_ = 0;
     for (const Key& k : old)
       if (!k.empty() && Place(k)) ++size_;

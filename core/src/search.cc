@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -169,18 +170,16 @@ class Searcher::Run {
         return false;
       }
       const Child& child = children_[d * width + static_cast<size_t>(next_[d]++)];
-      const bool matched = depth + 1 == match_depth_;
-      const bool leaf = !matched && depth + 1 == p_ - 1;
       ++nodes_;
       states_[d] = child.state;
-      if (matched) {
+      if (depth + 1 == match_depth_) {
         proximal_[d + 1] = child.distal;
         if (Match(depth + 1, obstacles)) return true;
         if (timed_out_) return false;
         memo_.Insert(depth + 1, child.distal);
         continue;
       }
-      if (leaf) {
+      if (IsLeaf(depth + 1)) {
         proximal_[d + 1] = child.distal;
         if (Leaf(obstacles)) return true;
         continue;
@@ -194,11 +193,13 @@ class Searcher::Run {
 
   // The memo holds facts about one obstacle field: a search on another starts it afresh.
   void UseMemoFor(const ObstacleField* obstacles) {
-    if (memo_ready_ && memo_obstacles_ == obstacles) return;
+    if (memo_field_ == obstacles) return;
     memo_.Clear();
-    memo_obstacles_ = obstacles;
-    memo_ready_ = true;
+    memo_field_ = obstacles;
   }
+
+  // Module `depth` is searched by Leaf (the last one, when the index does not match it).
+  bool IsLeaf(int depth) const { return depth != match_depth_ && depth == p_ - 1; }
 
   // An exhaustive search in two phases: ordered by score for the first ordered_nodes
   // expansions, then (when neither found nor proved) over again in state order.
@@ -329,7 +330,7 @@ class Searcher::Run {
     int count = 0;
     // A child found exhausted before costs neither its body test nor its score. Leaves are
     // cheaper to test than to look up.
-    const bool remembered = i + 1 == match_depth_ || i + 1 < p_ - 1;
+    const bool remembered = !IsLeaf(i + 1);
     for (size_t st = 0; st < module.states.size(); ++st) {
       const Pose2 distal = proximal * module.states[st].transform;
       if (!MayReach(i + 1, distal)) continue;
@@ -458,9 +459,8 @@ class Searcher::Run {
   std::vector<uint32_t> matches_;
   std::vector<Pose2> match_frames_;  // frames of the match being checked, from its proximal
   std::vector<int> previous_;        // states of the previous match
-  internal::FrameMemo memo_;         // exhausted nodes of the search on memo_obstacles_
-  const ObstacleField* memo_obstacles_ = nullptr;
-  bool memo_ready_ = false;
+  internal::FrameMemo memo_;         // exhausted nodes of the search on *memo_field_
+  std::optional<const ObstacleField*> memo_field_;
   double fallback_error_ = std::numeric_limits<double>::infinity();
   bool record_fallback_ = true;
   bool ordered_ = true;
