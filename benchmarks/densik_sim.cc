@@ -79,7 +79,8 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--seed", o.seed, "seed of the first generated field (field i uses seed + i)");
   app.add_option("--variants", o.variants,
                  "comma-separated: the paper's NONE,A,AB,ABC; search modes BEAM<width>, "
-                 "DFS<node budget>, BALANCED, EXACT, each also as <mode>-FREE (no obstacles); "
+                 "DFS<node budget>, BALANCED, EXACT, EXACT-SERIAL (no helper thread), each also as "
+                 "<mode>-FREE (no obstacles); "
                  "or 'all'");
   app.add_option("--time-budget-ms", o.time_budget_ms,
                  "wall-clock budget of each search-mode query after its greedy pass (0 = none)")

@@ -23,14 +23,25 @@ std::optional<SearchOptions> SearchModeOptions(const std::string& mode) {
   SearchOptions options;
   if (mode == "BALANCED") return PresetOptions(SearchPreset::kBalanced);
   if (mode == "EXACT") return PresetOptions(SearchPreset::kExact);
+  if (mode == "EXACT-SERIAL") {  // exact without its helper thread
+    options = PresetOptions(SearchPreset::kExact);
+    options.helper_after = std::chrono::nanoseconds(0);
+    return options;
+  }
   if (mode.starts_with("BEAM") && ParseCount(mode.substr(4))) {
     options.mode = SearchMode::kBeam;
     options.beam_width = static_cast<int>(*ParseCount(mode.substr(4)));
     return options;
   }
-  if (mode.starts_with("DFS") && ParseCount(mode.substr(3))) {
+  // DFS<n>: n expansions ordered by score; DFS<n>O<m>: the first m of them ordered.
+  const size_t o = mode.find('O', 3);
+  if (mode.starts_with("DFS") && ParseCount(mode.substr(3, o == std::string::npos ? o : o - 3))) {
     options.mode = SearchMode::kDepthFirst;
-    options.node_budget = *ParseCount(mode.substr(3));
+    options.node_budget = *ParseCount(mode.substr(3, o == std::string::npos ? o : o - 3));
+    if (o == std::string::npos) return options;
+    const std::optional<int64_t> ordered = ParseCount(mode.substr(o + 1));
+    if (!ordered) return std::nullopt;
+    options.ordered_nodes = *ordered;
     return options;
   }
   return std::nullopt;
@@ -62,9 +73,9 @@ std::vector<Variant> ParseVariantList(const std::string& list) {
   while (std::getline(names, name, ',')) {
     const std::optional<Variant> v = ParseVariant(name);
     if (!v) {
-      throw std::invalid_argument(
-          "unknown variant '" + name +
-          "' (NONE, A, AB, ABC, BEAM<w>, DFS<n>, BALANCED, EXACT, <mode>-FREE or all)");
+      throw std::invalid_argument("unknown variant '" + name +
+                                  "' (NONE, A, AB, ABC, BEAM<w>, DFS<n>[O<m>], BALANCED, EXACT, "
+                                  "EXACT-SERIAL, <mode>-FREE or all)");
     }
     variants.push_back(*v);
   }

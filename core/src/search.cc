@@ -4,10 +4,14 @@
 #include "frame_memo.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -64,6 +68,7 @@ SearchOptions PresetOptions(SearchPreset preset) {
     case SearchPreset::kExact:
       options.mode = SearchMode::kDepthFirst;
       options.ordered_nodes = 1024;
+      options.helper_after = std::chrono::milliseconds(2);
       break;
   }
   return options;
@@ -97,6 +102,17 @@ void ValidateSearchOptions(const SearchOptions& options) {
   if (options.time_budget.count() < 0) {
     throw std::invalid_argument("search: time_budget must be >= 0");
   }
+  if (options.helper_after.count() < 0) {
+    throw std::invalid_argument("search: helper_after must be >= 0");
+  }
+}
+
+// Helper threads running in the process, and the most that may: one per hardware thread but
+// one, so that the rare long search takes an idle core and a busy server gains no threads.
+std::atomic<int> running_helpers{0};
+int MaxHelpers() {
+  static const int most = static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1;
+  return most;
 }
 
 }  // namespace
@@ -120,7 +136,10 @@ class Searcher::Run {
         match_depth_(searcher.reach_ != nullptr ? searcher.reach_->indexed_first()
                                                 : searcher.manipulator_.num_modules()),
         deadline_(options.time_budget.count() > 0 ? Clock::now() + options.time_budget
-                                                  : Clock::time_point::max()) {}
+                                                  : Clock::time_point::max()),
+        helper_start_(options.helper_after.count() > 0 ? Clock::now() + options.helper_after
+                                                       : Clock::time_point::max()) {}
+  ~Run();
 
   // Whether the modules `first`..P-1 may end within tolerance of the target from `proximal`.
   bool MayReach(int first, const Pose2& proximal) const {
@@ -131,8 +150,18 @@ class Searcher::Run {
   }
 
   // Depth-first search with backtracking. true when a converged solution was found (in
-  // states_); `exhausted_` tells whether the search ended by covering everything.
+  // states_); `exhausted_` tells whether the search ended by covering everything (itself, or
+  // its helper from the other end).
   bool DepthFirst(const ObstacleField* obstacles, int64_t node_budget, bool ordered) {
+    interrupted_ = timed_out_;
+    proved_by_helper_ = false;
+    const bool found = SearchTree(obstacles, node_budget, ordered);
+    helper_.reset();  // stops and joins it
+    if (proved_by_helper_) exhausted_ = true;
+    return found;
+  }
+
+  bool SearchTree(const ObstacleField* obstacles, int64_t node_budget, bool ordered) {
     ordered_ = ordered;
     exhausted_ = false;
     const Pose2 base = base_;
@@ -160,23 +189,20 @@ class Searcher::Run {
     while (depth >= 0) {
       const size_t d = static_cast<size_t>(depth);
       if (next_[d] == counts_[d]) {
-        memo_.Insert(depth, proximal_[d]);
+        memo_->Insert(depth, proximal_[d]);
         --depth;
         continue;
       }
       if (node_budget > 0 && nodes_ - start_nodes >= node_budget) return false;
-      if ((nodes_ & 63) == 0 && Clock::now() >= deadline_) {
-        timed_out_ = true;
-        return false;
-      }
+      if ((nodes_ & 63) == 0 && Interrupted(obstacles)) return false;
       const Child& child = children_[d * width + static_cast<size_t>(next_[d]++)];
       ++nodes_;
       states_[d] = child.state;
       if (depth + 1 == match_depth_) {
         proximal_[d + 1] = child.distal;
         if (Match(depth + 1, obstacles)) return true;
-        if (timed_out_) return false;
-        memo_.Insert(depth + 1, child.distal);
+        if (interrupted_) return false;
+        memo_->Insert(depth + 1, child.distal);
         continue;
       }
       if (IsLeaf(depth + 1)) {
@@ -194,9 +220,14 @@ class Searcher::Run {
   // The memo holds facts about one obstacle field: a search on another starts it afresh.
   void UseMemoFor(const ObstacleField* obstacles) {
     if (memo_field_ == obstacles) return;
-    memo_.Clear();
+    memo_->Clear();
     memo_field_ = obstacles;
   }
+
+  // Polled every few expansions: the time budget, the helper's proof and the helper's start;
+  // a helper polls only its stop. true (interrupted_): the search must return.
+  bool Interrupted(const ObstacleField* obstacles);
+  void StartHelper(const ObstacleField* obstacles);
 
   // Module `depth` is searched by Leaf (the last one, when the index does not match it).
   bool IsLeaf(int depth) const { return depth != match_depth_ && depth == p_ - 1; }
@@ -334,13 +365,17 @@ class Searcher::Run {
     for (size_t st = 0; st < module.states.size(); ++st) {
       const Pose2 distal = proximal * module.states[st].transform;
       if (!MayReach(i + 1, distal)) continue;
-      if (remembered && memo_.Contains(i + 1, distal)) continue;
+      if (remembered && memo_->Contains(i + 1, distal)) continue;
       const int state = static_cast<int>(st);
       if (obstacles != nullptr && obstacles->BodyCollides(i, state, proximal)) continue;
       children[count++] = {ordered_ ? Score(i, state, proximal, distal, obstacles) : 0.0, state,
                            distal};
     }
-    if (ordered_) SortChildren(children, count);
+    if (ordered_) {
+      SortChildren(children, count);
+    } else if (reverse_) {
+      std::reverse(children, children + count);
+    }
     counts_[d] = count;
     next_[d] = 0;
   }
@@ -363,10 +398,7 @@ class Searcher::Run {
     previous_.assign(static_cast<size_t>(m), -1);
     int collides_at = m;  // the previous match's first colliding module (m: none)
     for (size_t k = 0; k < matches_.size(); ++k) {
-      if ((k & 1023) == 1023 && Clock::now() >= deadline_) {
-        timed_out_ = true;
-        return false;
-      }
+      if ((k & 1023) == 1023 && Interrupted(obstacles)) return false;
       s_.reach_->DecodeIndexed(matches_[k], tail);
       int common = 0;
       while (common < m && tail[common] == previous_[static_cast<size_t>(common)]) ++common;
@@ -378,7 +410,7 @@ class Searcher::Run {
         const size_t jj = static_cast<size_t>(j);
         const int state = tail[j];
         // A frame met below another junction, with every match from it failed there.
-        if (obstacles != nullptr && j > common && memo_.Contains(first + j, match_frames_[jj])) {
+        if (obstacles != nullptr && j > common && memo_->Contains(first + j, match_frames_[jj])) {
           collides_at = j;
           break;
         }
@@ -405,7 +437,7 @@ class Searcher::Run {
   void RememberMatchedFrames(int first, int common, int valid) {
     const int m = p_ - first;
     for (int j = std::max(common + 1, 1); j <= std::min(valid, m - 1); ++j) {
-      memo_.Insert(first + j, match_frames_[static_cast<size_t>(j)]);
+      memo_->Insert(first + j, match_frames_[static_cast<size_t>(j)]);
     }
   }
 
@@ -449,6 +481,7 @@ class Searcher::Run {
   const bool table_usable_;
   const int match_depth_;  // the depth at which the index matches the rest; P: never
   const Clock::time_point deadline_;
+  Clock::time_point helper_start_;  // when a helper may start; max: never
 
   std::vector<Child> children_;  // row d: the children of module d
   std::vector<int> counts_;
@@ -459,15 +492,99 @@ class Searcher::Run {
   std::vector<uint32_t> matches_;
   std::vector<Pose2> match_frames_;  // frames of the match being checked, from its proximal
   std::vector<int> previous_;        // states of the previous match
-  internal::FrameMemo memo_;         // exhausted nodes of the search on *memo_field_
+  internal::FrameMemo own_memo_;
+  internal::FrameMemo* memo_ = &own_memo_;  // exhausted nodes of the search on *memo_field_
   std::optional<const ObstacleField*> memo_field_;
   double fallback_error_ = std::numeric_limits<double>::infinity();
   bool record_fallback_ = true;
   bool ordered_ = true;
   bool exhausted_ = false;
   bool timed_out_ = false;
+  bool interrupted_ = false;       // by the budget, the helper's proof or (a helper's) stop
+  bool proved_by_helper_ = false;  // the helper exhausted the tree of this DepthFirst
+  bool reverse_ = false;           // a helper: children in reverse state order
   int64_t nodes_ = 0;
+
+  // What a search and its helper share.
+  struct HelperControl {
+    std::atomic<bool> stop{false};
+    std::atomic<bool> proved{false};  // the helper covered the tree: no solution
+  };
+  class Helper;
+  const HelperControl* helper_of_ = nullptr;  // a helper: its search's control
+  std::unique_ptr<Helper> helper_;            // last: stopped before the memo goes
 };
+
+// A second thread on the same tree and memo, children in reverse state order: it meets the
+// calling thread's search from the other end, each skipping what the other exhausted.
+class Searcher::Run::Helper {
+ public:
+  Helper(const Run& search, const ObstacleField* obstacles)
+      : run_(search.s_, search.target_, search.obstacles_, search.options_) {
+    run_.helper_of_ = &control_;
+    run_.memo_ = search.memo_;
+    run_.memo_field_ = obstacles;
+    run_.reverse_ = true;
+    thread_ = std::thread([this, obstacles] { Work(obstacles); });
+  }
+  Helper(const Helper&) = delete;
+  Helper& operator=(const Helper&) = delete;
+  ~Helper() {
+    control_.stop.store(true, std::memory_order_relaxed);
+    thread_.join();
+    running_helpers.fetch_sub(1, std::memory_order_relaxed);
+  }
+
+  bool proved() const { return control_.proved.load(std::memory_order_relaxed); }
+
+ private:
+  void Work(const ObstacleField* obstacles) {
+    try {
+      if (!run_.SearchTree(obstacles, 0, /*ordered=*/false) && run_.exhausted_) {
+        control_.proved.store(true, std::memory_order_relaxed);
+      }
+    } catch (const std::exception&) {
+      // (out of memory) the calling thread searches on alone
+    }
+  }
+
+  HelperControl control_;
+  Run run_;
+  std::thread thread_;
+};
+
+Searcher::Run::~Run() = default;
+
+bool Searcher::Run::Interrupted(const ObstacleField* obstacles) {
+  if (helper_of_ != nullptr) {
+    interrupted_ = helper_of_->stop.load(std::memory_order_relaxed);
+    return interrupted_;
+  }
+  const Clock::time_point now = Clock::now();
+  if (now >= deadline_) {
+    timed_out_ = interrupted_ = true;
+  } else if (helper_ != nullptr) {
+    interrupted_ = proved_by_helper_ = helper_->proved();
+  } else if (now >= helper_start_) {
+    StartHelper(obstacles);
+  }
+  return interrupted_;
+}
+
+void Searcher::Run::StartHelper(const ObstacleField* obstacles) {
+  if (running_helpers.fetch_add(1, std::memory_order_relaxed) >= MaxHelpers()) {
+    running_helpers.fetch_sub(1, std::memory_order_relaxed);
+    return;  // asked again at the next poll
+  }
+  try {
+    memo_->Share();
+    helper_ = std::make_unique<Helper>(*this, obstacles);
+  } catch (const std::exception&) {
+    // (no thread or no memory for the shared memo) this search goes on alone
+    running_helpers.fetch_sub(1, std::memory_order_relaxed);
+    helper_start_ = Clock::time_point::max();
+  }
+}
 
 Searcher::Searcher(const Manipulator& manipulator, const SectionDensities& densities,
                    const ReachTable* reach)

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <thread>
+#include <vector>
 
 namespace densik::internal {
 namespace {
@@ -39,7 +41,7 @@ TEST(FrameMemoTest, AFullTableKeepsShallowNodesAndNeverInventsOne) {
   FrameMemo memo(4096);
   for (int i = 0; i < 20000; ++i) memo.Insert(1 + i % 16, Pose2(0.01 * i, -0.02 * i, 0.0));
   EXPECT_LE(memo.size(), 4096U);
-  EXPECT_LE(memo.memory_bytes(), 4096U * 24U);
+  EXPECT_LE(memo.memory_bytes(), 4096U * 32U);
   // A shallow node (a larger subtree) displaces a deeper one.
   const Pose2 root(-5.0, 5.0, 1.0);
   memo.Insert(0, root);
@@ -54,6 +56,39 @@ TEST(FrameMemoTest, AFullTableKeepsShallowNodesAndNeverInventsOne) {
   for (int i = 0; i < 20000; ++i)
     held += memo.Contains(1 + i % 16, Pose2(0.01 * i, -0.02 * i, 0.0));
   EXPECT_GT(held, 2000);
+}
+
+// A shared table: two threads insert and look up at once (a search and its helper). Nobody
+// finds what no one inserted; what was inserted is found but for the rare slot both threads
+// wrote at once (a lost entry costs a search time, never a wrong answer).
+TEST(FrameMemoTest, ASharedTableServesTwoThreadsAtOnce) {
+  FrameMemo memo(size_t{1} << 16);
+  memo.Insert(0, Pose2(0.0, 0.0, 0.0));
+  memo.Share();
+  EXPECT_EQ(memo.memory_bytes(), (size_t{1} << 16) * 32U);
+  auto frame = [](int worker, int i) { return Pose2(0.001 * i, 0.5 * worker, 0.25); };
+  std::vector<int> found(2, 0), invented(2, 0);
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 2; ++w) {
+    threads.emplace_back([&, w] {
+      for (int i = 0; i < 4000; ++i) {
+        memo.Insert(1 + i % 8, frame(w, i));
+        found[static_cast<size_t>(w)] += memo.Contains(1 + i % 8, frame(w, i));
+        invented[static_cast<size_t>(w)] += memo.Contains(1 + i % 8, frame(w, i + 5000));
+        (void)memo.Contains(1 + i % 8, frame(1 - w, i));  // the other's, maybe not yet there
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (size_t w = 0; w < 2; ++w) {
+    EXPECT_GE(found[w], 3990);
+    EXPECT_EQ(invented[w], 0);
+  }
+  EXPECT_TRUE(memo.Contains(0, Pose2(0.0, 0.0, 0.0)));
+  int held = 0;
+  for (int w = 0; w < 2; ++w)
+    for (int i = 0; i < 4000; ++i) held += memo.Contains(1 + i % 8, frame(w, i));
+  EXPECT_GE(held, 7980);
 }
 
 TEST(FrameMemoTest, FarOrNonFiniteFramesAreNeverRemembered) {

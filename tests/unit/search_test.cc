@@ -9,6 +9,7 @@
 #include <random>
 #include <stop_token>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -324,8 +325,13 @@ const ShortChain& Chain7() {
 // How the exact search meets the rest: the index holds the last 5 modules (the default), or
 // the last 3 modules below a depth-first search pruned by composed tables, or there is no
 // index and the search runs to the last module, or the index holds the whole chain. Above the
-// index the search remembers exhausted frames, so these also check that memo.
-class ExactSearchTest : public testing::TestWithParam<int> {};
+// index the search remembers exhausted frames, so these also check that memo; each layout runs
+// alone and with a helper thread from the first expansion on (sharing the memo).
+class ExactSearchTest : public testing::TestWithParam<std::tuple<int, bool>> {
+ protected:
+  int layout() const { return std::get<0>(GetParam()); }
+  bool helped() const { return std::get<1>(GetParam()); }
+};
 
 ReachTableOptions TableOptions(int layout) {
   ReachTableOptions options;
@@ -340,7 +346,8 @@ ReachTableOptions TableOptions(int layout) {
   return options;
 }
 
-INSTANTIATE_TEST_SUITE_P(TableLayouts, ExactSearchTest, testing::Values(0, 1, 2, 3));
+INSTANTIATE_TEST_SUITE_P(TableLayouts, ExactSearchTest,
+                         testing::Combine(testing::Values(0, 1, 2, 3), testing::Bool()));
 
 // The first indexed module of each layout on the 7-module chain.
 int IndexedFirst(int layout) {
@@ -350,13 +357,14 @@ int IndexedFirst(int layout) {
 
 TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
   const ShortChain& c = Chain7();
-  const ReachTable table = ReachTable::Build(c.manipulator, TableOptions(GetParam()));
-  EXPECT_EQ(table.indexed_first(), IndexedFirst(GetParam()));
+  const ReachTable table = ReachTable::Build(c.manipulator, TableOptions(layout()));
+  EXPECT_EQ(table.indexed_first(), IndexedFirst(layout()));
   const Searcher searcher(c.manipulator, c.densities, &table);
   SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  exact.helper_after = helped() ? std::chrono::nanoseconds(1) : std::chrono::nanoseconds(0);
   // Layout 1 also switches to the unordered phase early: what the ordered phase exhausted
   // stays remembered in the second.
-  if (GetParam() == 1) exact.ordered_nodes = 8;
+  if (layout() == 1) exact.ordered_nodes = 8;
   int converged = 0, unreachable = 0, blocked = 0;
   for (uint64_t seed : {3u, 4u}) {
     const OccupancyGrid grid = ShortArmObstacles(seed);
@@ -429,6 +437,33 @@ TEST(SearchTest, ExactModeDecidesAMixedChainWithObstaclesAsBruteForceDoes) {
   }
   EXPECT_GT(converged, 100);
   EXPECT_GT(blocked, 0) << "converged " << converged;
+}
+
+// The helper only proves sooner: what the search answers is the calling thread's, the same
+// configuration as without it.
+TEST(SearchTest, AHelperThreadChangesNoVerdictAndNoConvergedAnswer) {
+  const ShortChain& c = Chain7();
+  const Searcher searcher(c.manipulator, c.densities, &c.reach);
+  const OccupancyGrid grid = ShortArmObstacles(5);
+  const ObstacleField field(c.manipulator, grid);
+  const Enumeration e(PaperJointTable(7), nullptr);
+  SearchOptions alone = PresetOptions(SearchPreset::kExact);
+  alone.helper_after = std::chrono::nanoseconds(0);
+  alone.ordered_nodes = 4;
+  SearchOptions helped = alone;
+  helped.helper_after = std::chrono::nanoseconds(1);
+  int converged = 0;
+  for (const Pose2& target : MixedTargets(e, 200, 17)) {
+    const SearchResult a = searcher.Search(target, &field, alone);
+    const SearchResult h = searcher.Search(target, &field, helped);
+    EXPECT_EQ(h.verdict, a.verdict);
+    EXPECT_EQ(h.exhausted, a.exhausted);
+    if (a.verdict == Verdict::kConverged) {
+      EXPECT_EQ(h.solution.states, a.solution.states);
+      ++converged;
+    }
+  }
+  EXPECT_GT(converged, 50);
 }
 
 TEST(SearchTest, ExactModeWithoutObstaclesOrTableMatchesBruteForce) {
@@ -542,6 +577,9 @@ TEST(SearchTest, RejectsInvalidOptionsAndForeignTables) {
   bad.node_budget = -1;
   EXPECT_THROW(searcher.Search(Pose2(1, 0, 0), nullptr, bad), std::invalid_argument);
   bad = {};
+  bad.helper_after = std::chrono::nanoseconds(-1);
+  EXPECT_THROW(searcher.Search(Pose2(1, 0, 0), nullptr, bad), std::invalid_argument);
+  bad = {};
   bad.solve.tolerance = -1.0;
   EXPECT_THROW(searcher.Search(Pose2(1, 0, 0), nullptr, bad), std::invalid_argument);
   const Manipulator other = MakePaperManipulator(6);
@@ -556,7 +594,9 @@ TEST(SearchTest, ConcurrentSearchesAgreeWithSequentialOnes) {
   const ObstacleField field(c.manipulator, grid);
   const Enumeration e(PaperJointTable(7), nullptr);
   const std::vector<Pose2> targets = MixedTargets(e, 200, 31);
-  const SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  // Without a helper thread, whose timing would change the fallback answers of blocked ones.
+  SearchOptions exact = PresetOptions(SearchPreset::kExact);
+  exact.helper_after = std::chrono::nanoseconds(0);
   std::vector<SearchResult> sequential;
   for (const Pose2& t : targets) sequential.push_back(searcher.Search(t, &field, exact));
   std::vector<std::vector<SearchResult>> parallel(2);

@@ -63,11 +63,19 @@ struct SearchOptions {
   /// Wall-clock bound on the search after the greedy pass; 0 = no bound. When it runs out the
   /// best answer found so far is returned with Verdict::kNotFound.
   std::chrono::nanoseconds time_budget{0};
+  /// kDepthFirst: when the search has run this long (after the greedy pass), a second thread
+  /// searches the same tree from its other end, sharing the record of exhausted nodes, so that
+  /// a proof that no configuration exists comes sooner; 0 = never. At most one helper per
+  /// hardware thread but one runs in the process at a time. A converged answer is the calling
+  /// thread's, the same with or without the helper; the fallback answer of a search that finds
+  /// none may differ.
+  std::chrono::nanoseconds helper_after{0};
 };
 
 /// Named presets. fast: the paper's greedy ABC. balanced: depth-first ordered by score with a
 /// budget of 64 expansions. exact: depth-first without a budget, ordered by score for its first
-/// expansions, then in state order until it has found a solution or proved there is none.
+/// expansions, then in state order until it has found a solution or proved there is none, with
+/// a helper thread after 2 ms.
 enum class SearchPreset { kFast, kBalanced, kExact };
 SearchOptions PresetOptions(SearchPreset preset);
 std::string_view PresetName(SearchPreset preset);
