@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "densik/reach.h"
+#include "densik/search.h"
 #include "engine.h"
 #include "server.h"
 
@@ -40,6 +41,7 @@ struct ServerOptions {
   double drain_seconds = 10.0;
   bool no_reflection = false;
   int malloc_arenas = 2;
+  int search_helpers = -1;  // -1: the core's default (one per core but one)
   std::string default_preset = "balanced";
 };
 
@@ -122,6 +124,11 @@ void AddFlags(CLI::App& app, ServerOptions& o) {
                  "on SIGINT/SIGTERM, how long in-flight calls may take to finish")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--search-helpers", o.search_helpers,
+                 "helper threads that exact searches running over 2 ms may take, at most at once "
+                 "in the server (-1: one per core but one; 0: none, for throughput over latency)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 1024));
   app.add_option("--malloc-arenas", o.malloc_arenas,
                  "glibc malloc arenas, with fixed trim and mmap thresholds (0: glibc's defaults); "
                  "keeps the resident memory of a long-running server from creeping up")
@@ -240,6 +247,7 @@ void Serve(const densik::server::ServerConfig& config, double drain_seconds,
 
 int Run(const ServerOptions& o) {
   TuneMalloc(o.malloc_arenas);
+  if (o.search_helpers >= 0) densik::SetSearchHelperLimit(o.search_helpers);
   densik::server::ServerConfig config;
   try {
     config = ConfigOf(o);

@@ -107,15 +107,20 @@ void ValidateSearchOptions(const SearchOptions& options) {
   }
 }
 
-// Helper threads running in the process, and the most that may: one per hardware thread but
-// one, so that the rare long search takes an idle core and a busy server gains no threads.
+// Helper threads running in the process, and the most that may: by default one per hardware
+// thread but one, so that the rare long search takes an idle core.
 std::atomic<int> running_helpers{0};
-int MaxHelpers() {
-  static const int most = static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1;
-  return most;
-}
+std::atomic<int> helper_limit{static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) -
+                              1};
 
 }  // namespace
+
+void SetSearchHelperLimit(int most) {
+  if (most < 0) throw std::invalid_argument("search: the helper limit must be >= 0");
+  helper_limit.store(most, std::memory_order_relaxed);
+}
+
+int SearchHelperLimit() { return helper_limit.load(std::memory_order_relaxed); }
 
 // One search: the target, the options and the scratch space of the calling thread.
 class Searcher::Run {
@@ -337,6 +342,7 @@ class Searcher::Run {
   bool exhausted() const { return exhausted_; }
   bool timed_out() const { return timed_out_; }
   int64_t nodes() const { return nodes_; }
+  bool helped() const { return helped_; }
   const Pose2& base() const { return base_; }
 
  private:
@@ -503,6 +509,7 @@ class Searcher::Run {
   bool interrupted_ = false;       // by the budget, the helper's proof or (a helper's) stop
   bool proved_by_helper_ = false;  // the helper exhausted the tree of this DepthFirst
   bool reverse_ = false;           // a helper: children in reverse state order
+  bool helped_ = false;            // a helper has joined this search
   int64_t nodes_ = 0;
 
   // What a search and its helper share.
@@ -572,13 +579,15 @@ bool Searcher::Run::Interrupted(const ObstacleField* obstacles) {
 }
 
 void Searcher::Run::StartHelper(const ObstacleField* obstacles) {
-  if (running_helpers.fetch_add(1, std::memory_order_relaxed) >= MaxHelpers()) {
+  if (running_helpers.fetch_add(1, std::memory_order_relaxed) >=
+      helper_limit.load(std::memory_order_relaxed)) {
     running_helpers.fetch_sub(1, std::memory_order_relaxed);
     return;  // asked again at the next poll
   }
   try {
     memo_->Share();
     helper_ = std::make_unique<Helper>(*this, obstacles);
+    helped_ = true;
   } catch (const std::exception&) {
     // (no thread or no memory for the shared memo) this search goes on alone
     running_helpers.fetch_sub(1, std::memory_order_relaxed);
@@ -619,6 +628,7 @@ SearchResult Searcher::Search(const Pose2& target, const ObstacleField* obstacle
   auto finish = [&](Verdict verdict) {
     result.verdict = verdict;
     result.nodes = run.nodes();
+    result.helped = run.helped();
     result.solution.solve_time = Clock::now() - start;
     return std::move(result);
   };

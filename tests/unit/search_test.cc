@@ -466,6 +466,33 @@ TEST(SearchTest, AHelperThreadChangesNoVerdictAndNoConvergedAnswer) {
   EXPECT_GT(converged, 50);
 }
 
+// The process-wide limit: 0 turns helpers off, and a search goes on alone when none is free.
+TEST(SearchTest, TheHelperLimitBoundsTheHelpersThatJoin) {
+  const ShortChain& c = Chain7();
+  const Searcher searcher(c.manipulator, c.densities, &c.reach);
+  const OccupancyGrid grid = ShortArmObstacles(5);
+  const ObstacleField field(c.manipulator, grid);
+  const Enumeration e(PaperJointTable(7), nullptr);
+  SearchOptions helped = PresetOptions(SearchPreset::kExact);
+  helped.helper_after = std::chrono::nanoseconds(1);
+  const int default_limit = SearchHelperLimit();
+  EXPECT_EQ(default_limit, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1);
+  EXPECT_THROW(SetSearchHelperLimit(-1), std::invalid_argument);
+  int joined[2] = {0, 0};
+  for (int limit : {0, 1}) {
+    SetSearchHelperLimit(limit);
+    for (const Pose2& target : MixedTargets(e, 40, 23)) {
+      const SearchResult r = searcher.Search(target, &field, helped);
+      // Only searches that expanded anything had the time to take a helper.
+      if (r.nodes > 0) joined[limit] += r.helped ? 1 : 0;
+      EXPECT_FALSE(r.helped && limit == 0);
+    }
+  }
+  SetSearchHelperLimit(default_limit);
+  EXPECT_EQ(joined[0], 0);
+  EXPECT_GT(joined[1], 5);
+}
+
 TEST(SearchTest, ExactModeWithoutObstaclesOrTableMatchesBruteForce) {
   const ShortChain& c = Chain7();
   const Searcher with_table(c.manipulator, c.densities, &c.reach);

@@ -65,12 +65,18 @@ struct SearchOptions {
   std::chrono::nanoseconds time_budget{0};
   /// kDepthFirst: when the search has run this long (after the greedy pass), a second thread
   /// searches the same tree from its other end, sharing the record of exhausted nodes, so that
-  /// a proof that no configuration exists comes sooner; 0 = never. At most one helper per
-  /// hardware thread but one runs in the process at a time. A converged answer is the calling
-  /// thread's, the same with or without the helper; the fallback answer of a search that finds
-  /// none may differ.
+  /// a proof that no configuration exists comes sooner; 0 = never. At most SearchHelperLimit()
+  /// helpers run in the process at once (a search finding none free goes on alone). A
+  /// converged answer is the calling thread's, the same with or without the helper; the
+  /// expansions counted and the fallback answer of a search that finds none may differ.
   std::chrono::nanoseconds helper_after{0};
 };
+
+/// The most helper threads (SearchOptions::helper_after) running at once in the process;
+/// default: one per hardware thread but one. 0 turns helpers off. Thread-safe.
+/// @throws std::invalid_argument when negative.
+void SetSearchHelperLimit(int most);
+int SearchHelperLimit();
 
 /// Named presets. fast: the paper's greedy ABC. balanced: depth-first ordered by score with a
 /// budget of 64 expansions. exact: depth-first without a budget, ordered by score for its first
@@ -87,6 +93,7 @@ struct SearchResult {
   Verdict verdict = Verdict::kNotFound;
   int64_t nodes = 0;       ///< Partial chains expanded after the greedy pass.
   bool exhausted = false;  ///< The search covered every configuration it did not prune.
+  bool helped = false;     ///< A helper thread joined the search (SearchOptions::helper_after).
 };
 
 /// Searches on one manipulator's densities and (optionally) its reachability table. Without a
