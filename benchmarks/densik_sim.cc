@@ -56,6 +56,8 @@ struct SimOptions {
   int limit = 0;
   int build_threads = 0;
   std::string json_file;
+  bool by_verdict = false;
+  double helper_after_ms = -1.0;
   std::string svg_file;
   std::string plot_file;
   std::string paths_file;
@@ -87,6 +89,9 @@ void AddFlags(CLI::App& app, SimOptions& o) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--ordered-nodes", o.ordered_nodes,
                  "EXACT: expansions ordered by score before the state-order phase (-1: preset)");
+  app.add_option("--helper-after-ms", o.helper_after_ms,
+                 "EXACT: when a helper thread joins a long search (-1: the preset's, 0: never)")
+      ->check(CLI::Range(-1.0, 1e6));
   app.add_option("--reach-cell", o.reach_cell, "cell size of the search modes' reachability table")
       ->check(CLI::PositiveNumber);
   app.add_option("--modules", o.modules, "number of identical paper modules")
@@ -97,6 +102,8 @@ void AddFlags(CLI::App& app, SimOptions& o) {
   app.add_option("--build-threads", o.build_threads, "threads for the density build (0 = all)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--json", o.json_file, "write every figure as JSON to this file");
+  app.add_flag("--by-verdict", o.by_verdict,
+               "search modes: also the times of each verdict (where the tail comes from)");
   app.add_option("--svg", o.svg_file, "draw sample configurations over the first map (SVG)");
   app.add_option("--plot", o.plot_file,
                  "plot convergence against time per query for every variant (SVG)");
@@ -229,6 +236,10 @@ class Experiment {
     if (o.ordered_nodes >= 0 && search_options.mode == densik::SearchMode::kDepthFirst &&
         search_options.node_budget == 0) {
       search_options.ordered_nodes = o.ordered_nodes;
+    }
+    if (o.helper_after_ms >= 0.0 && search_options.helper_after.count() > 0) {
+      search_options.helper_after =
+          std::chrono::nanoseconds(static_cast<int64_t>(o.helper_after_ms * 1e6));
     }
     search_options.time_budget =
         std::chrono::nanoseconds(static_cast<int64_t>(o.time_budget_ms * 1e6));
@@ -412,6 +423,7 @@ int Run(const SimOptions& o) {
   const densik::sim::RunFacts facts = experiment.facts();
   densik::sim::PrintTable(reports, facts.build_s, facts.density_bytes, experiment.manipulator());
   densik::sim::PrintPreparation(facts);
+  if (o.by_verdict) densik::sim::PrintTimesByVerdict(reports, records_by_variant);
 
   const std::string name = experiment.manipulator().name();
   if (!o.json_file.empty() &&

@@ -123,6 +123,34 @@ void PrintPreparation(const RunFacts& facts) {
               static_cast<double>(bytes) / (1024.0 * 1024.0));
 }
 
+void PrintTimesByVerdict(const std::vector<VariantReport>& reports,
+                         const std::map<std::string, std::vector<Record>>& records_by_variant) {
+  std::printf("%-12s %-12s %7s %8s %10s %10s %10s %7s\n", "variant", "verdict", "n", "share%",
+              "med_us", "p99_us", "max_us", "time%");
+  const Verdict verdicts[] = {Verdict::kConverged, Verdict::kNotFound, Verdict::kUnreachable,
+                              Verdict::kBlocked};
+  for (const VariantReport& report : reports) {
+    const std::vector<Record>& records = records_by_variant.at(report.name);
+    double total_us = 0.0;
+    for (const Record& r : records) total_us += r.us;
+    for (const Verdict verdict : verdicts) {
+      std::vector<double> times;
+      double sum = 0.0;
+      for (const Record& r : records) {
+        if (r.verdict != verdict) continue;
+        times.push_back(r.us);
+        sum += r.us;
+      }
+      if (times.empty() || total_us <= 0.0) continue;
+      std::printf("%-12s %-12s %7zu %7.2f%% %10.2f %10.2f %10.2f %6.1f%%\n", report.name.c_str(),
+                  std::string(VerdictName(verdict)).c_str(), times.size(),
+                  100.0 * static_cast<double>(times.size()) / static_cast<double>(records.size()),
+                  Percentile(times, 0.5), Percentile(times, 0.99), Percentile(times, 1.0),
+                  100.0 * sum / total_us);
+    }
+  }
+}
+
 nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manipulator& manipulator,
                           const RunFacts& facts) {
   nlohmann::json j;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +74,11 @@ struct RunFacts {
 
 /// The per-map preparation (median and largest time, largest memory) on stdout.
 void PrintPreparation(const RunFacts& facts);
+
+/// Per search-mode variant and verdict: how many queries, their median, p99 and max time and
+/// their share of the variant's total time (where a tail comes from).
+void PrintTimesByVerdict(const std::vector<VariantReport>& reports,
+                         const std::map<std::string, std::vector<Record>>& records_by_variant);
 
 nlohmann::json ReportJson(const std::vector<VariantReport>& reports, const Manipulator& manipulator,
                           const RunFacts& facts);

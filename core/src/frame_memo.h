@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "densik/large_pages.h"
 #include "densik/se2.h"
 
 namespace densik::internal {
@@ -28,20 +29,23 @@ class FrameMemo {
 
   /// Not while another thread uses the table.
   void Clear() {
-    words_.clear();
+    Words().swap(words_);
+    slots_ = 0;
+    shared_ = false;
     size_.store(0, std::memory_order_relaxed);
   }
 
-  /// Grows the table to its bound, so that it never reallocates again: from then on any number
+  /// Grows the table to `slots` (within its bound) and fixes its size: from then on any number
   /// of threads may call Contains and Insert at once (until the next Clear).
-  void Share() {
-    while (slots() < max_slots_) Grow();
+  void Share(size_t slots) {
+    while (slots_ < std::min(std::bit_floor(slots), max_slots_)) Grow();
+    shared_ = true;
   }
 
   /// Whether the node was recorded as exhausted.
   bool Contains(int depth, const Pose2& frame) const {
     Key key;
-    if (words_.empty() || !MakeKey(depth, frame, &key)) return false;
+    if (slots_ == 0 || !MakeKey(depth, frame, &key)) return false;
     const size_t mask = slots() - 1;
     const uint64_t check = Check(key);
     size_t i = check & mask;
@@ -58,13 +62,13 @@ class FrameMemo {
     Key key;
     if (!MakeKey(depth, frame, &key)) return;
     key.check = Check(key);
-    if (2 * (size() + 1) > slots() && slots() < max_slots_) Grow();
+    if (!shared_ && 2 * (size() + 1) > slots() && slots() < max_slots_) Grow();
     if (Place(key)) size_.fetch_add(1, std::memory_order_relaxed);
   }
 
   /// Nodes held (approximate while shared).
   size_t size() const { return size_.load(std::memory_order_relaxed); }
-  size_t memory_bytes() const { return words_.size() * sizeof(uint64_t); }
+  size_t memory_bytes() const { return slots_ * kWords * sizeof(uint64_t); }
 
  private:
   // A slot's four words. Threads sharing the table write them one by one, so a slot two
@@ -107,10 +111,10 @@ class FrameMemo {
     return (h ^ (h >> 29)) | 1U;
   }
 
-  size_t slots() const { return words_.size() / kWords; }
+  size_t slots() const { return slots_; }
 
   uint64_t LoadWord(size_t w) const {
-    // atomic_ref takes no const object; the load writes nothing.
+    // atomic_ref takes no const object; a load writes nothing.
     return std::atomic_ref<uint64_t>(const_cast<uint64_t&>(words_[w]))
         .load(std::memory_order_relaxed);
   }
@@ -132,7 +136,7 @@ class FrameMemo {
 
   // true when the key was new (and did not replace another).
   bool Place(const Key& key) {
-    if (words_.empty()) return false;
+    if (slots_ == 0) return false;
     const size_t mask = slots() - 1;
     size_t i = key.check & mask;
     size_t deepest = i;
@@ -154,21 +158,29 @@ class FrameMemo {
     return false;
   }
 
+  // On huge pages from 1 MiB on: the table is read at random, and a large one set up on 4 KiB
+  // pages would cost a page fault per 128 slots.
+  using Words = std::vector<uint64_t, LargePageAllocator<uint64_t>>;
+
   void Grow() {
-    std::vector<uint64_t> old;
+    const size_t old_slots = slots_;
+    const size_t new_slots = old_slots == 0 ? std::min<size_t>(1024, max_slots_) : 2 * old_slots;
+    Words old(new_slots * kWords, 0);
     old.swap(words_);
-    const size_t old_slots = old.size() / kWords;
-    words_.assign(kWords * (old.empty() ? std::min<size_t>(1024, max_slots_) : 2 * old_slots), 0);
+    slots_ = new_slots;
     size_t held = 0;
     for (size_t s = 0; s < old_slots; ++s) {
-      const Key k{static_cast<int64_t>(old[s * kWords]), static_cast<int64_t>(old[s * kWords + 1]),
-                  static_cast<int64_t>(old[s * kWords + 2]), old[s * kWords + 3]};
+      const uint64_t* w = &old[s * kWords];
+      const Key k{static_cast<int64_t>(w[0]), static_cast<int64_t>(w[1]),
+                  static_cast<int64_t>(w[2]), w[3]};
       if (!k.empty() && Place(k)) ++held;
     }
     size_.store(held, std::memory_order_relaxed);
   }
 
-  std::vector<uint64_t> words_;  // kWords per slot
+  Words words_;  // kWords per slot
+  size_t slots_ = 0;
+  bool shared_ = false;  // the size is fixed
   std::atomic<size_t> size_{0};
   size_t max_slots_;
 };

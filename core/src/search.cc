@@ -110,6 +110,9 @@ void ValidateSearchOptions(const SearchOptions& options) {
 // Helper threads running in the process, and the most that may: by default one per hardware
 // thread but one, so that the rare long search takes an idle core.
 std::atomic<int> running_helpers{0};
+// The memo a search shares with its helper: its bound, fixed (two threads fill it twice as fast,
+// and the longest proofs need it all).
+constexpr size_t kSharedMemoSlots = size_t{1} << 18;
 std::atomic<int> helper_limit{static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) -
                               1};
 
@@ -160,6 +163,13 @@ class Searcher::Run {
   bool DepthFirst(const ObstacleField* obstacles, int64_t node_budget, bool ordered) {
     interrupted_ = timed_out_;
     proved_by_helper_ = false;
+    // Only a search that runs to the end takes a helper: under a budget counted in expansions
+    // the nodes the helper exhausted would let it reach further, and answer otherwise. The
+    // obstacle-free check after a proof is short.
+    helper_allowed_ = node_budget == 0 && obstacles != nullptr;
+    if (helper_allowed_ && helper_of_ == nullptr && Clock::now() >= helper_start_) {
+      StartHelper(obstacles);
+    }
     const bool found = SearchTree(obstacles, node_budget, ordered);
     helper_.reset();  // stops and joins it
     if (proved_by_helper_) exhausted_ = true;
@@ -510,6 +520,7 @@ class Searcher::Run {
   bool proved_by_helper_ = false;  // the helper exhausted the tree of this DepthFirst
   bool reverse_ = false;           // a helper: children in reverse state order
   bool helped_ = false;            // a helper has joined this search
+  bool helper_allowed_ = false;    // in this DepthFirst
   int64_t nodes_ = 0;
 
   // What a search and its helper share.
@@ -572,7 +583,7 @@ bool Searcher::Run::Interrupted(const ObstacleField* obstacles) {
     timed_out_ = interrupted_ = true;
   } else if (helper_ != nullptr) {
     interrupted_ = proved_by_helper_ = helper_->proved();
-  } else if (now >= helper_start_) {
+  } else if (helper_allowed_ && now >= helper_start_) {
     StartHelper(obstacles);
   }
   return interrupted_;
@@ -585,7 +596,7 @@ void Searcher::Run::StartHelper(const ObstacleField* obstacles) {
     return;  // asked again at the next poll
   }
   try {
-    memo_->Share();
+    memo_->Share(kSharedMemoSlots);
     helper_ = std::make_unique<Helper>(*this, obstacles);
     helped_ = true;
   } catch (const std::exception&) {

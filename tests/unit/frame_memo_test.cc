@@ -64,7 +64,7 @@ TEST(FrameMemoTest, AFullTableKeepsShallowNodesAndNeverInventsOne) {
 TEST(FrameMemoTest, ASharedTableServesTwoThreadsAtOnce) {
   FrameMemo memo(size_t{1} << 16);
   memo.Insert(0, Pose2(0.0, 0.0, 0.0));
-  memo.Share();
+  memo.Share(size_t{1} << 20);  // beyond the bound: the bound
   EXPECT_EQ(memo.memory_bytes(), (size_t{1} << 16) * 32U);
   auto frame = [](int worker, int i) { return Pose2(0.001 * i, 0.5 * worker, 0.25); };
   std::vector<int> found(2, 0), invented(2, 0);

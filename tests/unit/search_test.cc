@@ -363,8 +363,10 @@ TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
   SearchOptions exact = PresetOptions(SearchPreset::kExact);
   exact.helper_after = helped() ? std::chrono::nanoseconds(1) : std::chrono::nanoseconds(0);
   // Layout 1 also switches to the unordered phase early: what the ordered phase exhausted
-  // stays remembered in the second.
+  // stays remembered in the second. A helper joins in the unordered phase only: early too.
   if (layout() == 1) exact.ordered_nodes = 8;
+  if (helped()) exact.ordered_nodes = 4;
+  int joined = 0;
   int converged = 0, unreachable = 0, blocked = 0;
   for (uint64_t seed : {3u, 4u}) {
     const OccupancyGrid grid = ShortArmObstacles(seed);
@@ -376,6 +378,7 @@ TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
       const bool reachable = e.MinError(target, false) <= kDefaultTolerance;
       const SearchResult r = searcher.Search(target, &field, exact);
       ExpectSolutionConsistent(c.manipulator, r, target, &reference);
+      joined += r.helped ? 1 : 0;
       if (exists) {
         EXPECT_EQ(r.verdict, Verdict::kConverged)
             << target.x() << "," << target.y() << "," << target.theta();
@@ -395,6 +398,12 @@ TEST_P(ExactSearchTest, DecidesEveryTargetAsBruteForceDoes) {
   EXPECT_GT(converged, 80);
   EXPECT_GT(unreachable, 80);
   EXPECT_GT(blocked, 0);
+  // (Layout 3 has no tree: the index matches the whole chain at once.)
+  if (helped() && SearchHelperLimit() > 0 && layout() != 3) {
+    EXPECT_GT(joined, 20);
+  } else if (!helped()) {
+    EXPECT_EQ(joined, 0);
+  }
 }
 
 // Modules that differ, at angles with no common step: frames met twice are rare, and what the
@@ -440,7 +449,7 @@ TEST(SearchTest, ExactModeDecidesAMixedChainWithObstaclesAsBruteForceDoes) {
 }
 
 // The helper only proves sooner: what the search answers is the calling thread's, the same
-// configuration as without it.
+// configuration as without it (it joins only the phase that runs to the end).
 TEST(SearchTest, AHelperThreadChangesNoVerdictAndNoConvergedAnswer) {
   const ShortChain& c = Chain7();
   const Searcher searcher(c.manipulator, c.densities, &c.reach);
@@ -475,6 +484,7 @@ TEST(SearchTest, TheHelperLimitBoundsTheHelpersThatJoin) {
   const Enumeration e(PaperJointTable(7), nullptr);
   SearchOptions helped = PresetOptions(SearchPreset::kExact);
   helped.helper_after = std::chrono::nanoseconds(1);
+  helped.ordered_nodes = 4;  // a helper joins the unordered phase
   const int default_limit = SearchHelperLimit();
   EXPECT_EQ(default_limit, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1);
   EXPECT_THROW(SetSearchHelperLimit(-1), std::invalid_argument);
