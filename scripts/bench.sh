@@ -24,11 +24,12 @@ echo "== Table 1: paper-17 on the shared benchmark"
 
 echo "== Search modes beside the paper's variants (docs/BENCHMARKS.md section 5)"
 "$SIM" --maps "${MAPS[@]}" --targets tests/data/bench/targets.csv "${LIMIT[@]}" \
-  --variants ABC,BEAM16,BALANCED,DFS2048,EXACT,EXACT-FREE --time-budget-ms 0 \
-  --json "$OUT/search.json" --plot "$OUT/search_tradeoff.svg"
+  --variants ABC,BEAM16,BALANCED,DFS2048,EXACT,EXACT-SERIAL,EXACT-FREE --time-budget-ms 0 \
+  --by-verdict --json "$OUT/search.json" --plot "$OUT/search_tradeoff.svg"
 echo "== The same without a budget on random targets over five random circle fields"
 "$SIM" --circles 5 --seed 3000 --random-targets 8400 "${LIMIT[@]}" \
-  --variants BALANCED,DFS2048,EXACT,EXACT-FREE --time-budget-ms 0 --json "$OUT/search_random.json"
+  --variants BALANCED,DFS2048,EXACT,EXACT-SERIAL,EXACT-FREE --time-budget-ms 0 --by-verdict \
+  --json "$OUT/search_random.json"
 
 echo "== Scaling with the number of modules (map_1000)"
 for p in 8 17 24 32; do
