@@ -2,6 +2,7 @@ add_library(densik_core
   src/se2.cc
   src/module.cc
   src/manipulator.cc
+  src/frame_memo.cc
   src/large_pages.cc
   src/density_function.cc
   src/section_densities.cc

@@ -15,23 +15,49 @@
 #include <cstdint>
 #include <vector>
 
-#include "densik/large_pages.h"
 #include "densik/se2.h"
 
 namespace densik::internal {
+
+/// A large table's words, lent by a process-wide pool: a search that outgrows the small tables
+/// takes one without allocating (a fresh 8 MiB table costs page faults, on huge pages possibly
+/// a compaction stall of milliseconds). The words still hold an earlier search's slots, which
+/// the table's salt makes match nothing.
+class PooledWords {
+ public:
+  PooledWords() = default;
+  explicit PooledWords(size_t words);  // from the pool, else newly zeroed
+  PooledWords(PooledWords&& other) noexcept { *this = std::move(other); }
+  PooledWords& operator=(PooledWords&& other) noexcept;
+  ~PooledWords();  // back to the pool (which keeps a few per core)
+
+  uint64_t* data() const { return data_; }
+  size_t size() const { return size_; }
+
+ private:
+  uint64_t* data_ = nullptr;
+  size_t size_ = 0;
+};
+
+/// A salt no table has used before in this process.
+uint64_t NewMemoSalt();
 
 class FrameMemo {
  public:
   /// At most `max_slots` slots of 32 bytes (rounded down to a power of two); when the table
   /// is full a new node replaces the deepest of the few it would probe (a deep node stands for
   /// the smallest subtree).
-  explicit FrameMemo(size_t max_slots = size_t{1} << 18) : max_slots_(std::bit_floor(max_slots)) {}
+  explicit FrameMemo(size_t max_slots = size_t{1} << 18)
+      : max_slots_(std::bit_floor(max_slots)), salt_(NewMemoSalt()) {}
 
-  /// Not while another thread uses the table.
+  /// Forgets every node. Not while another thread uses the table.
   void Clear() {
-    Words().swap(words_);
+    std::vector<uint64_t>().swap(small_);
+    pooled_ = PooledWords();
+    words_ = nullptr;
     slots_ = 0;
     shared_ = false;
+    salt_ = NewMemoSalt();
     size_.store(0, std::memory_order_relaxed);
   }
 
@@ -46,12 +72,12 @@ class FrameMemo {
   bool Contains(int depth, const Pose2& frame) const {
     Key key;
     if (slots_ == 0 || !MakeKey(depth, frame, &key)) return false;
-    const size_t mask = slots() - 1;
+    const size_t mask = slots_ - 1;
     const uint64_t check = Check(key);
     size_t i = check & mask;
     for (int probe = 0; probe < kProbes; ++probe, i = (i + 1) & mask) {
       const Key slot = Load(i);
-      if (slot.empty()) return false;
+      if (slot.never_written()) return false;
       if (slot == key && slot.check == check) return true;
     }
     return false;
@@ -62,7 +88,7 @@ class FrameMemo {
     Key key;
     if (!MakeKey(depth, frame, &key)) return;
     key.check = Check(key);
-    if (!shared_ && 2 * (size() + 1) > slots() && slots() < max_slots_) Grow();
+    if (!shared_ && 2 * (size() + 1) > slots_ && slots_ < max_slots_) Grow();
     if (Place(key)) size_.fetch_add(1, std::memory_order_relaxed);
   }
 
@@ -71,20 +97,22 @@ class FrameMemo {
   size_t memory_bytes() const { return slots_ * kWords * sizeof(uint64_t); }
 
  private:
-  // A slot's four words. Threads sharing the table write them one by one, so a slot two
-  // threads wrote at once may mix their words; the check (a 64-bit hash of the key, never 0)
-  // makes such a slot match no key but, with odds of 2^-63, the one its check came from.
+  // A slot's four words. The check is a 64-bit hash of the key and the table's salt (never
+  // 0): a slot of an earlier search (a pooled table) fails it, and so does a slot two threads
+  // wrote at once, whose words may mix, but with odds of 2^-63 for the one its check came from.
   struct Key {
     int64_t x = 0, y = 0;
     int64_t theta_depth = 0;  // the orientation's step count << 16 | depth + 1
-    uint64_t check = 0;       // 0: empty
-    bool empty() const { return check == 0; }
+    uint64_t check = 0;       // 0: never written
+    bool never_written() const { return check == 0; }
     int depth() const { return static_cast<int>(theta_depth & 0xFFFF) - 1; }
     bool operator==(const Key& o) const {
       return x == o.x && y == o.y && theta_depth == o.theta_depth;
     }
   };
   static constexpr size_t kWords = 4;
+  // Tables from this many slots on (1 MiB) come from the pool, at the bound at once.
+  static constexpr size_t kPooledSlots = size_t{1} << 15;
 
   static constexpr double kScale = 1e9;  // frames agreeing to 1e-9 are one node
   static constexpr double kLargest = 1e8;
@@ -101,22 +129,20 @@ class FrameMemo {
     return true;
   }
 
-  // The key's hash: its low bits pick the first slot, all of it checks the slot's words.
-  static uint64_t Check(const Key& k) {
-    uint64_t h = static_cast<uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL;
+  // The key's salted hash: its low bits pick the first slot, all of it checks the slot.
+  uint64_t Check(const Key& k) const {
+    uint64_t h = (static_cast<uint64_t>(k.x) ^ salt_) * 0x9E3779B97F4A7C15ULL;
     h ^= static_cast<uint64_t>(k.y) + 0x7F4A7C159E3779B9ULL + (h << 6) + (h >> 2);
     h ^= static_cast<uint64_t>(k.theta_depth) + 0x94D049BB133111EBULL + (h << 6) + (h >> 2);
     h ^= h >> 31;
     h *= 0xBF58476D1CE4E5B9ULL;
     return (h ^ (h >> 29)) | 1U;
   }
-
-  size_t slots() const { return slots_; }
+  // A slot of this table's search (not of an earlier one, nor torn).
+  bool Current(const Key& slot) const { return slot.check == Check(slot); }
 
   uint64_t LoadWord(size_t w) const {
-    // atomic_ref takes no const object; a load writes nothing.
-    return std::atomic_ref<uint64_t>(const_cast<uint64_t&>(words_[w]))
-        .load(std::memory_order_relaxed);
+    return std::atomic_ref<uint64_t>(words_[w]).load(std::memory_order_relaxed);
   }
   void StoreWord(size_t w, uint64_t v) {
     std::atomic_ref<uint64_t>(words_[w]).store(v, std::memory_order_relaxed);
@@ -134,20 +160,20 @@ class FrameMemo {
     StoreWord(w + 3, key.check);
   }
 
-  // true when the key was new (and did not replace another).
+  // true when the key was new (and did not replace another of this search).
   bool Place(const Key& key) {
     if (slots_ == 0) return false;
-    const size_t mask = slots() - 1;
+    const size_t mask = slots_ - 1;
     size_t i = key.check & mask;
     size_t deepest = i;
     int deepest_depth = -1;
     for (int probe = 0; probe < kProbes; ++probe, i = (i + 1) & mask) {
       const Key slot = Load(i);
-      if (slot.empty()) {
+      if (slot.never_written() || !Current(slot)) {
         Store(i, key);
         return true;
       }
-      if (slot == key && slot.check == key.check) return false;
+      if (slot == key) return false;
       if (slot.depth() > deepest_depth) {
         deepest = i;
         deepest_depth = slot.depth();
@@ -158,31 +184,41 @@ class FrameMemo {
     return false;
   }
 
-  // On huge pages from 1 MiB on: the table is read at random, and a large one set up on 4 KiB
-  // pages would cost a page fault per 128 slots.
-  using Words = std::vector<uint64_t, LargePageAllocator<uint64_t>>;
-
+  // Doubles the table; from kPooledSlots on it jumps to the bound, in pooled words.
   void Grow() {
     const size_t old_slots = slots_;
-    const size_t new_slots = old_slots == 0 ? std::min<size_t>(1024, max_slots_) : 2 * old_slots;
-    Words old(new_slots * kWords, 0);
-    old.swap(words_);
+    const uint64_t* const old_words = words_;
+    std::vector<uint64_t> old_small;
+    old_small.swap(small_);
+    PooledWords old_pooled = std::move(pooled_);
+    size_t new_slots = old_slots == 0 ? std::min<size_t>(1024, max_slots_) : 2 * old_slots;
+    if (new_slots >= kPooledSlots) {
+      new_slots = max_slots_;
+      pooled_ = PooledWords(new_slots * kWords);
+      words_ = pooled_.data();
+    } else {
+      small_.assign(new_slots * kWords, 0);
+      words_ = small_.data();
+    }
     slots_ = new_slots;
     size_t held = 0;
     for (size_t s = 0; s < old_slots; ++s) {
-      const uint64_t* w = &old[s * kWords];
+      const uint64_t* w = old_words + s * kWords;
       const Key k{static_cast<int64_t>(w[0]), static_cast<int64_t>(w[1]),
                   static_cast<int64_t>(w[2]), w[3]};
-      if (!k.empty() && Place(k)) ++held;
+      if (!k.never_written() && Current(k) && Place(k)) ++held;
     }
     size_.store(held, std::memory_order_relaxed);
   }
 
-  Words words_;  // kWords per slot
+  std::vector<uint64_t> small_;  // a small table's words (kWords per slot)
+  PooledWords pooled_;           // a large table's
+  uint64_t* words_ = nullptr;    // the table in use: small_ or pooled_
   size_t slots_ = 0;
   bool shared_ = false;  // the size is fixed
   std::atomic<size_t> size_{0};
   size_t max_slots_;
+  uint64_t salt_;
 };
 
 }  // namespace densik::internal

@@ -91,6 +91,32 @@ TEST(FrameMemoTest, ASharedTableServesTwoThreadsAtOnce) {
   EXPECT_GE(held, 7980);
 }
 
+// Large tables come from a pool with an earlier search's slots still in them: a new table (or
+// the same one cleared) finds none of those, and what it inserts itself it finds.
+TEST(FrameMemoTest, APooledTableHoldsNothingOfAnEarlierSearch) {
+  auto frame = [](int i) { return Pose2(0.003 * i, -0.001 * i, 0.5); };
+  {
+    FrameMemo first(size_t{1} << 16);
+    for (int i = 0; i < 40000; ++i) first.Insert(2 + i % 9, frame(i));
+    EXPECT_EQ(first.memory_bytes(), (size_t{1} << 16) * 32U);  // grown past 1 MiB: pooled
+    EXPECT_TRUE(first.Contains(2, frame(0)));
+    first.Clear();
+    EXPECT_FALSE(first.Contains(2, frame(0)));
+    first.Share(size_t{1} << 16);  // the pooled words again, under a new salt
+    for (int i = 0; i < 40000; ++i) ASSERT_FALSE(first.Contains(2 + i % 9, frame(i))) << i;
+    for (int i = 0; i < 40000; ++i) first.Insert(2 + i % 9, frame(i));
+  }
+  FrameMemo second(size_t{1} << 16);
+  second.Share(size_t{1} << 16);
+  int held = 0;
+  for (int i = 0; i < 40000; ++i) {
+    ASSERT_FALSE(second.Contains(2 + i % 9, frame(i))) << i;
+    second.Insert(2 + i % 9, frame(i) * Pose2(0.5, 0.0, 0.0));
+    held += second.Contains(2 + i % 9, frame(i) * Pose2(0.5, 0.0, 0.0));
+  }
+  EXPECT_GT(held, 36000);
+}
+
 TEST(FrameMemoTest, FarOrNonFiniteFramesAreNeverRemembered) {
   FrameMemo memo;
   memo.Insert(1, Pose2(1e12, 0.0, 0.0));
