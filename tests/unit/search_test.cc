@@ -448,27 +448,37 @@ TEST(SearchTest, ExactModeDecidesAMixedChainWithObstaclesAsBruteForceDoes) {
   EXPECT_GT(blocked, 0) << "converged " << converged;
 }
 
+// A 7-module chain among obstacles, and exact with a helper from the start of its unordered
+// phase (after 4 ordered expansions).
+struct HelpedChain {
+  static SearchOptions HelpedExact() {
+    SearchOptions options = PresetOptions(SearchPreset::kExact);
+    options.helper_after = std::chrono::nanoseconds(1);
+    options.ordered_nodes = 4;
+    return options;
+  }
+  const ShortChain& c = Chain7();
+  const Searcher searcher{c.manipulator, c.densities, &c.reach};
+  const OccupancyGrid grid = ShortArmObstacles(5);
+  const ObstacleField field{c.manipulator, grid};
+  const Enumeration e{PaperJointTable(7), nullptr};
+  const SearchOptions helped = HelpedExact();
+};
+
 // The helper only proves sooner: what the search answers is the calling thread's, the same
 // configuration as without it (it joins only the phase that runs to the end).
 TEST(SearchTest, AHelperThreadChangesNoVerdictAndNoConvergedAnswer) {
-  const ShortChain& c = Chain7();
-  const Searcher searcher(c.manipulator, c.densities, &c.reach);
-  const OccupancyGrid grid = ShortArmObstacles(5);
-  const ObstacleField field(c.manipulator, grid);
-  const Enumeration e(PaperJointTable(7), nullptr);
-  SearchOptions alone = PresetOptions(SearchPreset::kExact);
+  const HelpedChain h;
+  SearchOptions alone = h.helped;
   alone.helper_after = std::chrono::nanoseconds(0);
-  alone.ordered_nodes = 4;
-  SearchOptions helped = alone;
-  helped.helper_after = std::chrono::nanoseconds(1);
   int converged = 0;
-  for (const Pose2& target : MixedTargets(e, 200, 17)) {
-    const SearchResult a = searcher.Search(target, &field, alone);
-    const SearchResult h = searcher.Search(target, &field, helped);
-    EXPECT_EQ(h.verdict, a.verdict);
-    EXPECT_EQ(h.exhausted, a.exhausted);
+  for (const Pose2& target : MixedTargets(h.e, 200, 17)) {
+    const SearchResult a = h.searcher.Search(target, &h.field, alone);
+    const SearchResult r = h.searcher.Search(target, &h.field, h.helped);
+    EXPECT_EQ(r.verdict, a.verdict);
+    EXPECT_EQ(r.exhausted, a.exhausted);
     if (a.verdict == Verdict::kConverged) {
-      EXPECT_EQ(h.solution.states, a.solution.states);
+      EXPECT_EQ(r.solution.states, a.solution.states);
       ++converged;
     }
   }
@@ -477,22 +487,15 @@ TEST(SearchTest, AHelperThreadChangesNoVerdictAndNoConvergedAnswer) {
 
 // The process-wide limit: 0 turns helpers off, and a search goes on alone when none is free.
 TEST(SearchTest, TheHelperLimitBoundsTheHelpersThatJoin) {
-  const ShortChain& c = Chain7();
-  const Searcher searcher(c.manipulator, c.densities, &c.reach);
-  const OccupancyGrid grid = ShortArmObstacles(5);
-  const ObstacleField field(c.manipulator, grid);
-  const Enumeration e(PaperJointTable(7), nullptr);
-  SearchOptions helped = PresetOptions(SearchPreset::kExact);
-  helped.helper_after = std::chrono::nanoseconds(1);
-  helped.ordered_nodes = 4;  // a helper joins the unordered phase
+  const HelpedChain h;
   const int default_limit = SearchHelperLimit();
   EXPECT_EQ(default_limit, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1);
   EXPECT_THROW(SetSearchHelperLimit(-1), std::invalid_argument);
   int joined[2] = {0, 0};
   for (int limit : {0, 1}) {
     SetSearchHelperLimit(limit);
-    for (const Pose2& target : MixedTargets(e, 40, 23)) {
-      const SearchResult r = searcher.Search(target, &field, helped);
+    for (const Pose2& target : MixedTargets(h.e, 40, 23)) {
+      const SearchResult r = h.searcher.Search(target, &h.field, h.helped);
       // Only searches that expanded anything had the time to take a helper.
       if (r.nodes > 0) joined[limit] += r.helped ? 1 : 0;
       EXPECT_FALSE(r.helped && limit == 0);
