@@ -35,9 +35,12 @@ std::optional<SearchOptions> SearchModeOptions(const std::string& mode) {
   }
   // DFS<n>: n expansions ordered by score; DFS<n>O<m>: the first m of them ordered.
   const size_t o = mode.find('O', 3);
-  if (mode.starts_with("DFS") && ParseCount(mode.substr(3, o == std::string::npos ? o : o - 3))) {
+  const std::optional<int64_t> budget =
+      mode.starts_with("DFS") ? ParseCount(mode.substr(3, o == std::string::npos ? o : o - 3))
+                              : std::nullopt;
+  if (budget) {
     options.mode = SearchMode::kDepthFirst;
-    options.node_budget = *ParseCount(mode.substr(3, o == std::string::npos ? o : o - 3));
+    options.node_budget = *budget;
     if (o == std::string::npos) return options;
     const std::optional<int64_t> ordered = ParseCount(mode.substr(o + 1));
     if (!ordered) return std::nullopt;

@@ -61,10 +61,10 @@ class FrameMemo {
     size_.store(0, std::memory_order_relaxed);
   }
 
-  /// Grows the table to `slots` (within its bound) and fixes its size: from then on any number
-  /// of threads may call Contains and Insert at once (until the next Clear).
-  void Share(size_t slots) {
-    while (slots_ < std::min(std::bit_floor(slots), max_slots_)) Grow();
+  /// Grows the table to its bound and fixes its size: from then on any number of threads may
+  /// call Contains and Insert at once (until the next Clear).
+  void Share() {
+    while (slots_ < max_slots_) Grow();
     shared_ = true;
   }
 
@@ -141,17 +141,18 @@ class FrameMemo {
   // A slot of this table's search (not of an earlier one, nor torn).
   bool Current(const Key& slot) const { return slot.check == Check(slot); }
 
-  uint64_t LoadWord(size_t w) const {
-    return std::atomic_ref<uint64_t>(words_[w]).load(std::memory_order_relaxed);
+  static uint64_t LoadWord(uint64_t* words, size_t w) {
+    return std::atomic_ref<uint64_t>(words[w]).load(std::memory_order_relaxed);
   }
   void StoreWord(size_t w, uint64_t v) {
     std::atomic_ref<uint64_t>(words_[w]).store(v, std::memory_order_relaxed);
   }
-  Key Load(size_t slot) const {
+  static Key Load(uint64_t* words, size_t slot) {
     const size_t w = slot * kWords;
-    return {static_cast<int64_t>(LoadWord(w)), static_cast<int64_t>(LoadWord(w + 1)),
-            static_cast<int64_t>(LoadWord(w + 2)), LoadWord(w + 3)};
+    return {static_cast<int64_t>(LoadWord(words, w)), static_cast<int64_t>(LoadWord(words, w + 1)),
+            static_cast<int64_t>(LoadWord(words, w + 2)), LoadWord(words, w + 3)};
   }
+  Key Load(size_t slot) const { return Load(words_, slot); }
   void Store(size_t slot, const Key& key) {
     const size_t w = slot * kWords;
     StoreWord(w, static_cast<uint64_t>(key.x));
@@ -187,7 +188,7 @@ class FrameMemo {
   // Doubles the table; from kPooledSlots on it jumps to the bound, in pooled words.
   void Grow() {
     const size_t old_slots = slots_;
-    const uint64_t* const old_words = words_;
+    uint64_t* const old_words = words_;
     std::vector<uint64_t> old_small;
     old_small.swap(small_);
     PooledWords old_pooled = std::move(pooled_);
@@ -203,9 +204,7 @@ class FrameMemo {
     slots_ = new_slots;
     size_t held = 0;
     for (size_t s = 0; s < old_slots; ++s) {
-      const uint64_t* w = old_words + s * kWords;
-      const Key k{static_cast<int64_t>(w[0]), static_cast<int64_t>(w[1]),
-                  static_cast<int64_t>(w[2]), w[3]};
+      const Key k = Load(old_words, s);
       if (!k.never_written() && Current(k) && Place(k)) ++held;
     }
     size_.store(held, std::memory_order_relaxed);

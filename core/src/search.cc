@@ -110,9 +110,6 @@ void ValidateSearchOptions(const SearchOptions& options) {
 // Helper threads running in the process, and the most that may: by default one per hardware
 // thread but one, so that the rare long search takes an idle core.
 std::atomic<int> running_helpers{0};
-// The memo a search shares with its helper: its bound, fixed (two threads fill it twice as fast,
-// and the longest proofs need it all).
-constexpr size_t kSharedMemoSlots = size_t{1} << 18;
 std::atomic<int> helper_limit{static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) -
                               1};
 
@@ -596,7 +593,8 @@ void Searcher::Run::StartHelper(const ObstacleField* obstacles) {
     return;  // asked again at the next poll
   }
   try {
-    memo_->Share(kSharedMemoSlots);
+    // The memo at its bound: two threads fill it twice as fast, and the longest proofs need it all.
+    memo_->Share();
     helper_ = std::make_unique<Helper>(*this, obstacles);
     helped_ = true;
   } catch (const std::exception&) {

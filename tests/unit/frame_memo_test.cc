@@ -64,7 +64,7 @@ TEST(FrameMemoTest, AFullTableKeepsShallowNodesAndNeverInventsOne) {
 TEST(FrameMemoTest, ASharedTableServesTwoThreadsAtOnce) {
   FrameMemo memo(size_t{1} << 16);
   memo.Insert(0, Pose2(0.0, 0.0, 0.0));
-  memo.Share(size_t{1} << 20);  // beyond the bound: the bound
+  memo.Share();  // to the bound
   EXPECT_EQ(memo.memory_bytes(), (size_t{1} << 16) * 32U);
   auto frame = [](int worker, int i) { return Pose2(0.001 * i, 0.5 * worker, 0.25); };
   std::vector<int> found(2, 0), invented(2, 0);
@@ -102,12 +102,12 @@ TEST(FrameMemoTest, APooledTableHoldsNothingOfAnEarlierSearch) {
     EXPECT_TRUE(first.Contains(2, frame(0)));
     first.Clear();
     EXPECT_FALSE(first.Contains(2, frame(0)));
-    first.Share(size_t{1} << 16);  // the pooled words again, under a new salt
+    first.Share();  // the pooled words again, under a new salt
     for (int i = 0; i < 40000; ++i) ASSERT_FALSE(first.Contains(2 + i % 9, frame(i))) << i;
     for (int i = 0; i < 40000; ++i) first.Insert(2 + i % 9, frame(i));
   }
   FrameMemo second(size_t{1} << 16);
-  second.Share(size_t{1} << 16);
+  second.Share();
   int held = 0;
   for (int i = 0; i < 40000; ++i) {
     ASSERT_FALSE(second.Contains(2 + i % 9, frame(i))) << i;
